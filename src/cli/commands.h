@@ -1,0 +1,16 @@
+#pragma once
+// Each subcommand lives in commands/<name>.cpp and registers itself on the app through one of
+// these functions; main.cpp lists them in the order `troupe --help` shows them.
+#include <CLI/CLI.hpp>
+
+namespace troupe::cli {
+
+// Options every subcommand sees.
+struct GlobalOptions {
+  bool quiet = false;
+};
+
+void add_inspect_command(CLI::App& app, const GlobalOptions& global);
+void add_skeleton_command(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace troupe::cli

@@ -1,0 +1,67 @@
+// build/troupe: the command-line front door. Parses global options, sets up logging and
+// libtorch's threads, then runs one subcommand. Every user error ends as one line on stderr
+// and a non-zero exit code.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <iostream>
+#include <thread>
+
+#include "cli/commands.h"
+#include "core/error.h"
+
+namespace {
+
+void configure_logging(bool quiet) {
+  auto logger = spdlog::stderr_color_mt("troupe");
+  logger->set_pattern("%^[%l]%$ %v");
+  logger->set_level(quiet ? spdlog::level::warn : spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+// libtorch starts with one intra-op thread here; use what the user asked for (default: all cores).
+void configure_threads(int threads) {
+  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(n);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Troupe: music to group dance (TCDiff in C++)", "troupe"};
+  app.set_version_flag("--version", std::string("troupe ") + TROUPE_VERSION);
+  app.fallthrough();  // global options may follow the subcommand
+
+  troupe::cli::GlobalOptions global;
+  int threads = 0;
+  app.add_flag("-q,--quiet", global.quiet, "Only print warnings and errors");
+  app.add_option("--threads", threads, "Compute threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
+  troupe::cli::add_inspect_command(app, global);
+  troupe::cli::add_skeleton_command(app, global);
+
+  app.parse_complete_callback([&] {
+    configure_logging(global.quiet);
+    configure_threads(threads);
+  });
+
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {  // bare `troupe`: show what there is to do
+      std::cerr << app.help();
+      return 1;
+    }
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "troupe: error: " << e.what() << " (see troupe --help)\n";
+    return 2;
+  } catch (const troupe::Error& e) {
+    std::cerr << "troupe: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "troupe: internal error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

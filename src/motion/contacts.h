@@ -1,0 +1,14 @@
+#pragma once
+#include <torch/torch.h>
+
+namespace troupe::motion {
+
+// A foot joint is in contact while it moves less than this per frame (0.3 m/s at 30 fps),
+// the official code's threshold.
+constexpr double kContactSpeedThreshold = 0.01;
+
+// Contacts (..., T, 4) as 0/1 for the joints kFootJoints from joint positions (..., T, 24, 3) in
+// metres. Speed at frame t is |p[t+1] - p[t]|; the last frame counts as still (official rule).
+torch::Tensor foot_contacts(const torch::Tensor& joints);
+
+}  // namespace troupe::motion

@@ -1,0 +1,82 @@
+#include "motion/normalizer.h"
+
+#include <limits>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace troupe::motion {
+
+void MinMaxStats::add(const torch::Tensor& rows) {
+  const auto flat = rows.detach().to(torch::kFloat64).reshape({-1, rows.size(-1)});
+  if (flat.size(0) == 0) return;
+  TORCH_CHECK(empty() || flat.size(1) == min_.size(0), "MinMaxStats: feature count changed from ", min_.size(0),
+              " to ", flat.size(1));
+  const auto lo = std::get<0>(flat.min(0)), hi = std::get<0>(flat.max(0));
+  min_ = empty() ? lo : torch::minimum(min_, lo);
+  max_ = max_.defined() ? torch::maximum(max_, hi) : hi;
+}
+
+Normalizer::Normalizer(const MinMaxStats& stats) {
+  TORCH_CHECK(!stats.empty(), "Normalizer: cannot fit on no data");
+  auto range = stats.max() - stats.min();
+  // sklearn treats ranges below 10 float32 epsilons as constant features and keeps them unscaled.
+  const double tiny = 10.0 * std::numeric_limits<float>::epsilon();
+  range = torch::where(range < tiny, torch::ones_like(range), range);
+  scale_ = 2.0 / range;
+  offset_ = -1.0 - stats.min() * scale_;
+}
+
+Normalizer Normalizer::fit(const torch::Tensor& rows) {
+  MinMaxStats stats;
+  stats.add(rows);
+  return Normalizer(stats);
+}
+
+torch::Tensor Normalizer::normalize(const torch::Tensor& x) const {
+  TORCH_CHECK(fitted(), "Normalizer: not fitted");
+  const auto scale = scale_.to(x.options()), offset = offset_.to(x.options());
+  return (x * scale + offset).clamp(-1.0, 1.0);
+}
+
+torch::Tensor Normalizer::unnormalize(const torch::Tensor& x) const {
+  TORCH_CHECK(fitted(), "Normalizer: not fitted");
+  const auto scale = scale_.to(x.options()), offset = offset_.to(x.options());
+  return (x.clamp(-1.0, 1.0) - offset) / scale;
+}
+
+void Normalizer::save(torch::serialize::OutputArchive& archive, const std::string& key) const {
+  TORCH_CHECK(fitted(), "Normalizer: not fitted");
+  archive.write(key + ".scale", scale_);
+  archive.write(key + ".offset", offset_);
+}
+
+Normalizer Normalizer::load(torch::serialize::InputArchive& archive, const std::string& key) {
+  Normalizer n;
+  archive.read(key + ".scale", n.scale_);
+  archive.read(key + ".offset", n.offset_);
+  if (n.scale_.dim() != 1 || n.offset_.sizes() != n.scale_.sizes() || !torch::isfinite(n.scale_).all().item<bool>() ||
+      !torch::isfinite(n.offset_).all().item<bool>() || (n.scale_ <= 0).any().item<bool>())
+    throw Error("normalizer '" + key + "' is malformed (wrong shape or non-finite values)");
+  return n;
+}
+
+void Normalizer::save(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  save(archive);
+  write_path_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
+}
+
+Normalizer Normalizer::load(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+    return load(archive);
+  } catch (const Error& e) {
+    fail_file(path, e.what());
+  } catch (const c10::Error& e) {
+    fail_file(path, "not a readable normalizer file (missing, truncated or corrupt)");
+  }
+}
+
+}  // namespace troupe::motion

@@ -1,0 +1,45 @@
+#pragma once
+// Min-max scaling of every feature to [-1, 1] (sklearn MinMaxScaler(feature_range=(-1, 1),
+// clip=True) semantics), fitted ONCE on a whole training set and stored with the models. The
+// official code refits it per clip, which makes model outputs unscalable (tcdiff_reference.md §8).
+#include <torch/torch.h>
+
+#include <string>
+
+namespace troupe::motion {
+
+// Running per-feature minimum and maximum over batches of rows (..., F), so a training set can
+// be scanned in pieces.
+class MinMaxStats {
+ public:
+  void add(const torch::Tensor& rows);
+  bool empty() const { return !min_.defined(); }
+  const torch::Tensor& min() const { return min_; }
+  const torch::Tensor& max() const { return max_; }
+
+ private:
+  torch::Tensor min_, max_;  // (F,) float64
+};
+
+class Normalizer {
+ public:
+  Normalizer() = default;
+  explicit Normalizer(const MinMaxStats& stats);
+  static Normalizer fit(const torch::Tensor& rows);
+
+  bool fitted() const { return scale_.defined(); }
+  int64_t features() const { return scale_.size(0); }
+  // x * scale + offset, clipped to [-1, 1]. A constant feature maps to -1.
+  torch::Tensor normalize(const torch::Tensor& x) const;
+  torch::Tensor unnormalize(const torch::Tensor& x) const;
+
+  void save(torch::serialize::OutputArchive& archive, const std::string& key = "normalizer") const;
+  static Normalizer load(torch::serialize::InputArchive& archive, const std::string& key = "normalizer");
+  void save(const std::string& path) const;  // atomic
+  static Normalizer load(const std::string& path);
+
+ private:
+  torch::Tensor scale_, offset_;  // (F,) float64
+};
+
+}  // namespace troupe::motion

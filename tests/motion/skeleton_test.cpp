@@ -1,0 +1,106 @@
+#include "motion/skeleton.h"
+
+#include <cmath>
+
+#include "motion/contacts.h"
+#include "motion/rotations.h"
+#include "motion/up_axis.h"
+#include "test_util.h"
+
+namespace troupe::motion {
+namespace {
+using testing::expect_close;
+
+TEST(Skeleton, SmplHasTwentyFourJointsWithParentsBeforeChildren) {
+  const auto& s = smpl_skeleton();
+  ASSERT_EQ(s.num_joints(), 24);
+  ASSERT_EQ(s.names.size(), 24u);
+  EXPECT_EQ(s.parents[0], -1);
+  for (int j = 1; j < 24; ++j) EXPECT_LT(s.parents[j], j);
+  EXPECT_EQ(s.names[7], "left_ankle");
+  EXPECT_EQ(s.names[11], "right_foot");
+  EXPECT_EQ(s.parents[15], 12);  // head hangs off the neck
+}
+
+TEST(Skeleton, ZeroPoseGivesTheRestSkeleton) {
+  const auto& s = smpl_skeleton();
+  const auto root = torch::tensor({0.5, 1.0, -2.0}, torch::kFloat64);
+  const auto joints = forward_kinematics_axis_angle(s, torch::zeros({24, 3}, torch::kFloat64), root);
+  // Independent truth: rest position = root + sum of offsets along the path to the root.
+  const auto offsets = s.offsets.accessor<double, 2>();
+  for (int j = 0; j < 24; ++j) {
+    double expected[3] = {0.5, 1.0, -2.0};
+    for (int k = j; k > 0; k = s.parents[k])
+      for (int c = 0; c < 3; ++c) expected[c] += offsets[k][c];
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(joints[j][c].item<double>(), expected[c], 1e-12) << "joint " << j;
+  }
+}
+
+TEST(Skeleton, TwoJointChainMatchesHandComputation) {
+  Skeleton chain;
+  chain.names = {"base", "elbow", "tip"};
+  chain.parents = {-1, 0, 1};
+  chain.offsets = torch::tensor({0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0}, torch::kFloat64).reshape({3, 3});
+  // Base and elbow each turn 90 degrees about z: elbow at (0, 1, 0); the tip's bone is turned
+  // 180 degrees in total, so it points along -x: tip at (-1, 1, 0).
+  auto rotations = torch::zeros({3, 3}, torch::kFloat64);
+  rotations[0][2] = M_PI / 2;
+  rotations[1][2] = M_PI / 2;
+  const auto joints = forward_kinematics_axis_angle(chain, rotations, torch::zeros({3}, torch::kFloat64));
+  expect_close(joints, torch::tensor({0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 1.0, 0.0}, torch::kFloat64).reshape({3, 3}),
+               1e-12);
+}
+
+TEST(Skeleton, ForwardKinematicsIsBatched) {
+  torch::manual_seed(1);
+  const auto poses = torch::randn({2, 5, 24, 3}, torch::kFloat64) * 0.5;
+  const auto trans = torch::randn({2, 5, 3}, torch::kFloat64);
+  const auto batched = forward_kinematics_axis_angle(smpl_skeleton(), poses, trans);
+  ASSERT_EQ(batched.sizes(), (std::vector<int64_t>{2, 5, 24, 3}));
+  expect_close(batched[1][3], forward_kinematics_axis_angle(smpl_skeleton(), poses[1][3], trans[1][3]), 1e-12);
+}
+
+TEST(Skeleton, GradientsFlowThroughForwardKinematicsFrom6d) {
+  torch::manual_seed(2);
+  const auto root = torch::randn({3}, torch::kFloat64);
+  testing::expect_gradient_matches_finite_differences(
+      [&](const torch::Tensor& rot6d) { return forward_kinematics_rot6d(smpl_skeleton(), rot6d, root); },
+      matrix_to_rot6d(axis_angle_to_matrix(torch::randn({24, 3}, torch::kFloat64) * 0.4)));
+}
+
+TEST(UpAxis, YupToZupStandsTheBodyOnTheXyFloor) {
+  SmplMotion yup{torch::zeros({1, 24, 3}, torch::kFloat64), torch::tensor({{1.0, 0.9, 2.0}}, torch::kFloat64)};
+  const auto zup = yup_to_zup(yup);
+  expect_close(zup.trans, torch::tensor({{1.0, -2.0, 0.9}}, torch::kFloat64), 1e-12, "(x, y, z) -> (x, -z, y)");
+  const auto joints = forward_kinematics_axis_angle(smpl_skeleton(), zup.poses, zup.trans)[0];
+  EXPECT_GT(joints[15][2].item<double>(), joints[0][2].item<double>() + 0.4) << "head above pelvis in z";
+  EXPECT_LT(joints[10][2].item<double>(), joints[0][2].item<double>() - 0.7) << "feet below pelvis in z";
+}
+
+TEST(UpAxis, RoundTripRestoresTheMotion) {
+  torch::manual_seed(3);
+  SmplMotion m{torch::randn({4, 24, 3}, torch::kFloat64) * 0.6, torch::randn({4, 3}, torch::kFloat64)};
+  const auto back = zup_to_yup(yup_to_zup(m));
+  expect_close(back.trans, m.trans, 1e-12);
+  expect_close(axis_angle_to_matrix(back.poses), axis_angle_to_matrix(m.poses), 1e-10);
+  // Only the global orientation changes.
+  expect_close(yup_to_zup(m).poses.narrow(-2, 1, 23), m.poses.narrow(-2, 1, 23), 0.0);
+}
+
+TEST(Contacts, StillFeetTouchMovingFeetDoNot) {
+  // Frames 0-4 still, then the whole body slides 2 cm per frame.
+  const auto rest = forward_kinematics_axis_angle(smpl_skeleton(), torch::zeros({24, 3}, torch::kFloat64),
+                                                  torch::zeros({3}, torch::kFloat64));
+  std::vector<torch::Tensor> frames;
+  for (int t = 0; t < 10; ++t)
+    frames.push_back(rest + torch::tensor({t < 5 ? 0.0 : 0.02 * (t - 4), 0.0, 0.0}, torch::kFloat64));
+  const auto contacts = foot_contacts(torch::stack(frames));
+  ASSERT_EQ(contacts.sizes(), (std::vector<int64_t>{10, 4}));
+  for (int t = 0; t < 10; ++t) {
+    const double expected = (t < 4 || t == 9) ? 1.0 : 0.0;  // frame 4 moves into frame 5; last frame is still
+    for (int f = 0; f < 4; ++f) EXPECT_EQ(contacts[t][f].item<double>(), expected) << "frame " << t;
+  }
+}
+
+}  // namespace
+}  // namespace troupe::motion
