@@ -8,6 +8,7 @@ packages=(
   libtcmalloc-minimal4
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libsndfile1-dev libfftw3-dev
+  libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-scipy
 )

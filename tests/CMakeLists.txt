@@ -17,5 +17,8 @@ function(troupe_add_gtest name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(motion)
+add_subdirectory(model/tcdiff)
+add_subdirectory(diffusion)
 add_subdirectory(cli)

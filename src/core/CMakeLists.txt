@@ -1,4 +1,8 @@
-# Torch-free basics: errors, atomic writes, .npy files, logging and runtime set-up.
-add_library(troupe_core STATIC atomic_file.cpp npy.cpp)
+# Torch-free basics: errors, atomic writes, .npy/.npz files, logging and runtime set-up.
+# libzip through pkg-config: Debian's libzip CMake package fails unless the zip tools are installed.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+add_library(troupe_core STATIC atomic_file.cpp npy.cpp npz.cpp)
+target_link_libraries(troupe_core PRIVATE PkgConfig::LIBZIP)
 target_include_directories(troupe_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 troupe_warnings(troupe_core)

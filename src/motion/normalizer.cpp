@@ -39,10 +39,12 @@ torch::Tensor Normalizer::normalize(const torch::Tensor& x) const {
   return (x * scale + offset).clamp(-1.0, 1.0);
 }
 
-torch::Tensor Normalizer::unnormalize(const torch::Tensor& x) const {
+torch::Tensor Normalizer::unnormalize(const torch::Tensor& x) const { return unnormalize_unclipped(x.clamp(-1.0, 1.0)); }
+
+torch::Tensor Normalizer::unnormalize_unclipped(const torch::Tensor& x) const {
   TORCH_CHECK(fitted(), "Normalizer: not fitted");
   const auto scale = scale_.to(x.options()), offset = offset_.to(x.options());
-  return (x.clamp(-1.0, 1.0) - offset) / scale;
+  return (x - offset) / scale;
 }
 
 void Normalizer::save(torch::serialize::OutputArchive& archive, const std::string& key) const {

@@ -32,6 +32,9 @@ class Normalizer {
   // x * scale + offset, clipped to [-1, 1]. A constant feature maps to -1.
   torch::Tensor normalize(const torch::Tensor& x) const;
   torch::Tensor unnormalize(const torch::Tensor& x) const;
+  // The plain affine inverse, without clipping: for losses, where clipping would zero the
+  // gradient of out-of-range predictions.
+  torch::Tensor unnormalize_unclipped(const torch::Tensor& x) const;
 
   void save(torch::serialize::OutputArchive& archive, const std::string& key = "normalizer") const;
   static Normalizer load(torch::serialize::InputArchive& archive, const std::string& key = "normalizer");

@@ -1,0 +1,45 @@
+#pragma once
+// NumPy .npz archives: a zip of .npy members, the format of motion exports and the other
+// multi-array files Troupe exchanges with Python tools.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/npy.h"
+
+namespace troupe {
+
+// The members of an .npz, by name without the ".npy" suffix. np.savez stores a Python str as a
+// 0-d unicode array ('<U…'); those members are in `strings`, as UTF-8, and all others in `arrays`.
+struct Npz {
+  std::string path;
+  std::map<std::string, NpyArray> arrays;
+  std::map<std::string, std::string> strings;
+
+  // Throw an Error naming the file and the member when it is absent.
+  const NpyArray& array(const std::string& name) const;
+  const std::string& string(const std::string& name) const;
+};
+
+// Reads any archive np.savez or np.savez_compressed writes; throws Error naming `path` on a
+// missing file, a broken zip or a member that is not a supported .npy.
+Npz read_npz(const std::string& path);
+
+// Collects members, then writes an uncompressed archive that np.load reads.
+class NpzWriter {
+ public:
+  void add(const std::string& name, const NpyArray& array);  // in array.dtype
+  void add_float32(const std::string& name, const std::vector<size_t>& shape, const float* data);
+  void add_int64(const std::string& name, int64_t value);             // 0-d, as np.savez(fps=30)
+  void add_string(const std::string& name, const std::string& utf8);  // 0-d '<U…', as np.savez(up='z')
+  // Writes atomically; throws Error naming `path` on failure.
+  void write(const std::string& path) const;
+
+ private:
+  void add_npy(const std::string& name, std::string npy);
+  std::vector<std::pair<std::string, std::string>> members_;  // member file name, .npy bytes
+};
+
+}  // namespace troupe

@@ -1,0 +1,61 @@
+#include "diffusion/trajectory_diffusion.h"
+
+#include "motion/representation.h"
+
+namespace troupe::diffusion {
+using torch::indexing::Slice;
+
+TrajectoryDiffusion::TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer)
+    : denoiser_(std::move(denoiser)),
+      normalizer_(std::move(normalizer)),
+      schedule_(NoiseSchedule::cosine(denoiser_->config().diffusion_steps)) {}
+
+torch::Tensor TrajectoryDiffusion::with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const {
+  if (denoiser_->config().one_stage_baseline) return x;
+  auto out = x.clone();
+  out.index_put_({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)}, trajectory);
+  return out;
+}
+
+torch::Tensor TrajectoryDiffusion::q_sample(const torch::Tensor& x0, const torch::Tensor& t,
+                                            const torch::Tensor& noise) const {
+  const auto abar = schedule_.abar(t).to(x0.options()).view({-1, 1, 1, 1});
+  const auto x_t = abar.sqrt() * x0 + (1 - abar).sqrt() * noise;
+  return with_trajectory(x_t, x0.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)}));
+}
+
+MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const torch::Tensor& music) {
+  const int64_t B = x0.size(0);
+  const auto& config = denoiser_->config();
+  const auto device_long = torch::TensorOptions().dtype(torch::kLong).device(x0.device());
+  const auto t = torch::randint(0, schedule_.steps(), {B}, device_long);
+  const auto x_t = q_sample(x0, t, torch::randn_like(x0));
+  const auto keep_music = torch::rand({B}, x0.options()) >= config.music_drop_prob;
+  const auto predicted = denoiser_(x_t, music, t, keep_music);
+  return motion_losses(predicted, x0, normalizer_, config);
+}
+
+torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const torch::Tensor& music, int64_t t,
+                                             double weight) {
+  const int64_t B = x_t.size(0);
+  const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(x_t.device());
+  const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
+  const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
+  const auto both = denoiser_(torch::cat({x_t, x_t}), torch::cat({music, music}), times, keep);
+  const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
+  return unconditional + weight * (conditional - unconditional);
+}
+
+torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torch::Tensor& trajectory,
+                                          const DdimOptions& options, double guidance_weight) {
+  torch::NoGradGuard no_grad;
+  const auto shape = std::vector<int64_t>{trajectory.size(0), trajectory.size(1), trajectory.size(2),
+                                          denoiser_->config().frame_dim};
+  const auto predict = [&](const torch::Tensor& x_t, int64_t t) { return guided_x0(x_t, music, t, guidance_weight); };
+  // The trajectory is the condition: written into x_T and back after every step, so the
+  // sample's root path is exactly the one asked for.
+  const auto constrain = [&](const torch::Tensor& x) { return with_trajectory(x, trajectory); };
+  return ddim_sample(schedule_, predict, shape, options, constrain, trajectory.options());
+}
+
+}  // namespace troupe::diffusion

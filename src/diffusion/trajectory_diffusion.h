@@ -1,0 +1,46 @@
+#pragma once
+// Trajectory-controllable diffusion (paper §3.3, Eq. 8): the floor trajectory (root x, y) is
+// never noised; it is written into x_t before every denoiser call, so the model denoises the
+// body around a path it is given. Classifier-free guidance over the music.
+#include <torch/torch.h>
+
+#include "diffusion/ddim.h"
+#include "diffusion/losses.h"
+#include "diffusion/schedule.h"
+#include "model/tcdiff/denoiser.h"
+#include "motion/normalizer.h"
+
+namespace troupe::diffusion {
+
+class TrajectoryDiffusion {
+ public:
+  TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer);
+
+  // x_t = sqrt(abar_t) x0 + sqrt(1 - abar_t) noise, with the clean trajectory of x0 written back
+  // (unless the config asks for the one-stage baseline). x0, noise (B, C, S, 151); t (B,).
+  torch::Tensor q_sample(const torch::Tensor& x0, const torch::Tensor& t, const torch::Tensor& noise) const;
+
+  // One training example batch: random t, noise and music dropout -> the loss terms.
+  // x0 (B, C, S, 151) normalized, music (B, S, F).
+  MotionLosses training_losses(const torch::Tensor& x0, const torch::Tensor& music);
+
+  // unconditional + w (conditional - unconditional), both branches in one batched forward.
+  torch::Tensor guided_x0(const torch::Tensor& x_t, const torch::Tensor& music, int64_t t, double weight);
+
+  // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
+  // normalized) exactly. Uses the global torch generator: seed it for reproducible results.
+  torch::Tensor sample(const torch::Tensor& music, const torch::Tensor& trajectory, const DdimOptions& options,
+                       double guidance_weight);
+
+  tcdiff::Denoiser& denoiser() { return denoiser_; }
+  const motion::Normalizer& normalizer() const { return normalizer_; }
+  const NoiseSchedule& schedule() const { return schedule_; }
+
+ private:
+  torch::Tensor with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const;
+  tcdiff::Denoiser denoiser_;
+  motion::Normalizer normalizer_;
+  NoiseSchedule schedule_;
+};
+
+}  // namespace troupe::diffusion

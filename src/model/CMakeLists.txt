@@ -1,0 +1,3 @@
+# The two networks of TCDiff: the Dance-Beat Navigator (dbn/) and the trajectory-controllable
+# denoiser (tcdiff/).
+add_subdirectory(tcdiff)

@@ -1,0 +1,67 @@
+#include "model/tcdiff/denoiser.h"
+
+#include "core/error.h"
+#include "motion/representation.h"
+
+namespace troupe::tcdiff {
+namespace nn = torch::nn;
+using torch::indexing::Slice;
+
+DenoiserImpl::DenoiserImpl(const TcdiffConfig& config) : config_(config) {
+  const int64_t d = config.latent_dim;
+  input_projection_ = register_module("input_projection", nn::Linear(config.frame_dim, d));
+  if (config.use_fusion_projection) fusion_projection_ = register_module("fusion_projection", FusionProjection(config));
+  dancer_identity_ = register_module("dancer_identity", nn::Embedding(config.max_dancers, d));
+  music_encoder_ = register_module("music_encoder", MusicEncoder(config));
+  time_mlp_ = register_module("time_mlp", nn::Sequential(nn::Linear(d, 4 * d), nn::Mish()));
+  to_time_vector_ = register_module("to_time_vector", nn::Linear(4 * d, d));
+  to_time_tokens_ = register_module("to_time_tokens", nn::Linear(4 * d, 2 * d));
+  memory_norm_ = register_module("memory_norm", nn::LayerNorm(nn::LayerNormOptions({d})));
+  transformer_ = register_module("multi_dancer_transformer", MultiDancerTransformer(config));
+}
+
+torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
+                                    const torch::Tensor& keep_music) {
+  const int64_t B = x_t.size(0), C = x_t.size(1), S = x_t.size(2), d = config_.latent_dim;
+  if (C < 1 || C > config_.max_dancers)
+    throw Error("the motion model serves 1 to " + std::to_string(config_.max_dancers) + " dancers, got " +
+                std::to_string(C));
+  TORCH_CHECK(x_t.size(3) == config_.frame_dim && music.size(0) == B && music.size(1) == S &&
+                  music.size(2) == config_.music_dim,
+              "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") and music (B, S, ", config_.music_dim,
+              "), got ", x_t.sizes(), " and ", music.sizes());
+
+  // Individual agents -> group agent -> + who is who.
+  auto tokens = input_projection_(x_t);  // (B, C, S, d)
+  if (fusion_projection_) tokens = fusion_projection_(tokens);
+  tokens = tokens + dancer_identity_(torch::arange(C, x_t.device())).view({1, C, 1, d});
+
+  // Conditions: the music and the diffusion time; memory = [music tokens ; 2 time tokens].
+  const auto music_encoded = music_encoder_(music, keep_music);
+  const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d));
+  const auto time_vector = to_time_vector_(time_hidden) + music_encoded.pooled;  // (B, d), drives FiLM
+  const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
+  const auto memory = memory_norm_(torch::cat({music_encoded.tokens, time_tokens}, 1));  // (B, S + 2, d)
+
+  const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});
+  return transformer_(tokens, memory, time_vector, music_encoded.tokens, trajectory);
+}
+
+namespace {
+int64_t count_parameters(const nn::Module& module) {
+  int64_t n = 0;
+  for (const auto& p : module.parameters()) n += p.numel();
+  return n;
+}
+}  // namespace
+
+std::map<std::string, int64_t> DenoiserImpl::parameter_counts() const {
+  std::map<std::string, int64_t> counts;
+  for (const auto& child : named_children()) counts[child.key()] = count_parameters(*child.value());
+  // The Footwork Adaptor is part of the Multi-Dancer Transformer; report it on its own too.
+  for (const auto& child : transformer_->named_children())
+    if (child.key() == "footwork_adaptor") counts["footwork_adaptor (in the transformer)"] = count_parameters(*child.value());
+  return counts;
+}
+
+}  // namespace troupe::tcdiff

@@ -1,0 +1,43 @@
+#pragma once
+// The TCDiff denoiser (paper §3.3, Fig. 2): input linear layer, Fusion Projection, dancer
+// identity, Multi-Dancer Transformer with the Footwork Adaptor; conditioned on the diffusion
+// time and the music. It predicts the clean motion x0 of every dancer.
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+
+#include "model/tcdiff/config.h"
+#include "model/tcdiff/fusion_projection.h"
+#include "model/tcdiff/multi_dancer_transformer.h"
+#include "model/tcdiff/music_encoder.h"
+
+namespace troupe::tcdiff {
+
+class DenoiserImpl : public torch::nn::Module {
+ public:
+  explicit DenoiserImpl(const TcdiffConfig& config);
+  // x_t (B, C, S, 151) noisy motion with the clean trajectory in channels 4-5,
+  // music (B, S, F), t (B,) integer diffusion times, keep_music (B,) bool
+  // -> x0 prediction (B, C, S, 151)
+  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
+                        const torch::Tensor& keep_music);
+
+  const TcdiffConfig& config() const { return config_; }
+  // Parameter counts of the paper's parts (input/output, fusion, music, time, transformer, ...).
+  std::map<std::string, int64_t> parameter_counts() const;
+
+ private:
+  TcdiffConfig config_;
+  torch::nn::Linear input_projection_{nullptr};
+  FusionProjection fusion_projection_{nullptr};
+  torch::nn::Embedding dancer_identity_{nullptr};
+  MusicEncoder music_encoder_{nullptr};
+  torch::nn::Sequential time_mlp_{nullptr};
+  torch::nn::Linear to_time_vector_{nullptr}, to_time_tokens_{nullptr};
+  torch::nn::LayerNorm memory_norm_{nullptr};
+  MultiDancerTransformer transformer_{nullptr};
+};
+TORCH_MODULE(Denoiser);
+
+}  // namespace troupe::tcdiff

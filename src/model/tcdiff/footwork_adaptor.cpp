@@ -1,0 +1,59 @@
+#include "model/tcdiff/footwork_adaptor.h"
+
+#include "motion/representation.h"
+
+namespace troupe::tcdiff {
+namespace nn = torch::nn;
+using torch::indexing::Slice;
+
+std::vector<int64_t> lower_body_channels() {
+  std::vector<int64_t> channels = {0, 1, 2, 3, 6};  // contacts, root height
+  for (int64_t joint : {0, 1, 2, 4, 5, 7, 8, 10, 11})
+    for (int64_t k = 0; k < 6; ++k) channels.push_back(motion::kRot6dBegin + 6 * joint + k);
+  return channels;
+}
+
+ConcatSquashLinearImpl::ConcatSquashLinearImpl(int64_t in, int64_t out, int64_t context) {
+  layer_ = register_module("layer", nn::Linear(in, out));
+  gate_ = register_module("gate", nn::Linear(context, out));
+  bias_ = register_module("bias", nn::Linear(nn::LinearOptions(context, out).bias(false)));
+}
+
+torch::Tensor ConcatSquashLinearImpl::forward(const torch::Tensor& x, const torch::Tensor& context) {
+  return layer_(x) * torch::sigmoid(gate_(context)) + bias_(context);
+}
+
+FootworkAdaptorImpl::FootworkAdaptorImpl(const TcdiffConfig& config) {
+  const int64_t d = config.latent_dim;
+  displacement_embedding_ = register_module("displacement_embedding", nn::Linear(2, d));
+  to_context_ = register_module("to_context", nn::Linear(3 * d, config.context_dim));
+  input_ = register_module("input", nn::Linear(config.frame_dim, config.csl_dim));
+  layers_ = register_module("layers", nn::ModuleList());
+  for (int64_t i = 0; i < config.csl_layers; ++i) {
+    const int64_t out = i + 1 == config.csl_layers ? config.frame_dim : config.csl_dim;
+    layers_->push_back(ConcatSquashLinear(config.csl_dim, out, config.context_dim));
+  }
+  lower_body_ = register_buffer("lower_body", torch::tensor(lower_body_channels(), torch::kLong));
+}
+
+torch::Tensor FootworkAdaptorImpl::forward(const torch::Tensor& raw, const torch::Tensor& time,
+                                           const torch::Tensor& music, const torch::Tensor& trajectory) {
+  const int64_t C = raw.size(1), S = raw.size(2);
+  // v_t = p_t - p_{t-1} per dancer, v_0 = 0: the footwork each dancer's path asks for.
+  const auto displacement = torch::cat(
+      {torch::zeros_like(trajectory.narrow(2, 0, 1)), trajectory.narrow(2, 1, S - 1) - trajectory.narrow(2, 0, S - 1)},
+      2);
+  const auto context = to_context_(torch::cat({time.unsqueeze(1).unsqueeze(1).expand({-1, C, S, -1}),
+                                               music.unsqueeze(1).expand({-1, C, -1, -1}),
+                                               displacement_embedding_(displacement)},
+                                              -1));  // (B, C, S, d_ctx)
+  auto h = input_(raw);
+  for (size_t i = 0; i < layers_->size(); ++i) {
+    h = layers_->at<ConcatSquashLinearImpl>(i).forward(h, context);
+    if (i + 1 < layers_->size()) h = torch::leaky_relu(h, 0.01);
+  }
+  const auto adapted = raw + h;  // the adaptor refines the raw motion
+  return raw.index_copy(-1, lower_body_, adapted.index_select(-1, lower_body_));
+}
+
+}  // namespace troupe::tcdiff

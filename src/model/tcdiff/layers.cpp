@@ -1,0 +1,103 @@
+#include "model/tcdiff/layers.h"
+
+#include <cmath>
+
+namespace troupe::tcdiff {
+namespace nn = torch::nn;
+
+Rotary Rotary::at_positions(const torch::Tensor& positions, int64_t head_dim) {
+  const auto options = torch::TensorOptions().dtype(torch::kFloat32).device(positions.device());
+  const auto inv_freq = torch::pow(10000.0, -torch::arange(0, head_dim, 2, options) / static_cast<double>(head_dim));
+  const auto angles = positions.to(options).unsqueeze(1) * inv_freq.repeat_interleave(2).unsqueeze(0);  // (L, hd)
+  return {angles.cos(), angles.sin()};
+}
+
+torch::Tensor Rotary::apply(const torch::Tensor& x) const {
+  // rotate_half pairs channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}).
+  const auto pairs = x.unflatten(-1, {x.size(-1) / 2, 2});
+  const auto rotated = torch::stack({-pairs.select(-1, 1), pairs.select(-1, 0)}, -1).flatten(-2);
+  return x * cos.to(x.dtype()) + rotated * sin.to(x.dtype());
+}
+
+MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim, int64_t heads, double dropout) : heads_(heads) {
+  TORCH_CHECK(dim % heads == 0 && (dim / heads) % 2 == 0, "attention: dim must split into even-sized heads");
+  to_q_ = register_module("to_q", nn::Linear(dim, dim));
+  to_k_ = register_module("to_k", nn::Linear(dim, dim));
+  to_v_ = register_module("to_v", nn::Linear(dim, dim));
+  to_out_ = register_module("to_out", nn::Linear(dim, dim));
+  attention_dropout_ = register_module("attention_dropout", nn::Dropout(dropout));
+}
+
+torch::Tensor MultiHeadAttentionImpl::split_heads(const torch::Tensor& x) const {
+  return x.unflatten(-1, {heads_, x.size(-1) / heads_}).transpose(1, 2);
+}
+
+torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& queries, const torch::Tensor& keys_values,
+                                              const Rotary& rotary_q, const Rotary& rotary_k) {
+  const auto q = rotary_q.apply(split_heads(to_q_(queries)));
+  const auto k = rotary_k.apply(split_heads(to_k_(keys_values)));
+  const auto v = split_heads(to_v_(keys_values));
+  const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
+  const auto weights = attention_dropout_(torch::softmax(torch::matmul(q, k.transpose(-1, -2)) * scale, -1));
+  const auto out = torch::matmul(weights, v).transpose(1, 2).flatten(-2);  // (B, Lq, d)
+  return to_out_(out);
+}
+
+FilmImpl::FilmImpl(int64_t dim) { to_scale_shift_ = register_module("to_scale_shift", nn::Linear(dim, 2 * dim)); }
+
+torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& time) {
+  const auto scale_shift = to_scale_shift_(torch::mish(time)).unsqueeze(1).chunk(2, -1);
+  return (1 + scale_shift[0]) * y + scale_shift[1];
+}
+
+FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
+  net_ = register_module("net", nn::Sequential(nn::Linear(dim, hidden), nn::GELU(), nn::Dropout(dropout),
+                                               nn::Linear(hidden, dim)));
+}
+
+torch::Tensor FeedForwardImpl::forward(const torch::Tensor& x) { return net_->forward(x); }
+
+torch::Tensor sinusoidal_time_embedding(const torch::Tensor& t, int64_t dim) {
+  const int64_t half = dim / 2;
+  const auto options = torch::TensorOptions().dtype(torch::kFloat32).device(t.device());
+  const auto freqs = torch::exp(-std::log(10000.0) * torch::arange(half, options) / static_cast<double>(half - 1));
+  const auto angles = t.to(options).unsqueeze(1) * freqs.unsqueeze(0);
+  return torch::cat({angles.sin(), angles.cos()}, -1);
+}
+
+EncoderLayerImpl::EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout) {
+  norm1_ = register_module("norm1", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  norm2_ = register_module("norm2", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  attention_ = register_module("attention", MultiHeadAttention(dim, heads, dropout));
+  feed_forward_ = register_module("feed_forward", FeedForward(dim, ff_dim, dropout));
+  dropout_ = register_module("dropout", nn::Dropout(dropout));
+}
+
+torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const Rotary& rotary) {
+  const auto normed = norm1_(x);
+  auto h = x + dropout_(attention_(normed, normed, rotary, rotary));
+  return h + dropout_(feed_forward_(norm2_(h)));
+}
+
+DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout) {
+  norm_self_ = register_module("norm_self", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  norm_cross_ = register_module("norm_cross", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  norm_ff_ = register_module("norm_ff", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  self_attention_ = register_module("self_attention", MultiHeadAttention(dim, heads, dropout));
+  cross_attention_ = register_module("cross_attention", MultiHeadAttention(dim, heads, dropout));
+  feed_forward_ = register_module("feed_forward", FeedForward(dim, ff_dim, dropout));
+  film_self_ = register_module("film_self", Film(dim));
+  film_cross_ = register_module("film_cross", Film(dim));
+  film_ff_ = register_module("film_ff", Film(dim));
+  dropout_ = register_module("dropout", nn::Dropout(dropout));
+}
+
+torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
+                                        const Rotary& rotary_x, const Rotary& rotary_memory) {
+  auto normed = norm_self_(x);
+  auto h = x + film_self_(dropout_(self_attention_(normed, normed, rotary_x, rotary_x)), time);
+  h = h + film_cross_(dropout_(cross_attention_(norm_cross_(h), memory, rotary_x, rotary_memory)), time);
+  return h + film_ff_(dropout_(feed_forward_(norm_ff_(h))), time);
+}
+
+}  // namespace troupe::tcdiff

@@ -1,0 +1,92 @@
+#pragma once
+// Building blocks of the Multi-Dancer Transformer: rotary positions, multi-head attention,
+// FiLM conditioning, the diffusion-time embedding and the pre-LN blocks built from them.
+#include <torch/torch.h>
+
+namespace troupe::tcdiff {
+
+// Rotary position embedding (RoPE) tables for one sequence: cos/sin of position x frequency,
+// each (L, head_dim), frequencies 10000^(-2i/head_dim) repeated for adjacent channel pairs.
+struct Rotary {
+  torch::Tensor cos, sin;
+  static Rotary at_positions(const torch::Tensor& positions, int64_t head_dim);
+  // Rotates (B, heads, L, head_dim) queries or keys.
+  torch::Tensor apply(const torch::Tensor& x) const;
+};
+
+// Multi-head attention with rotary positions on queries and keys (a true relative encoding:
+// token t attends to token s by their frame distance).
+class MultiHeadAttentionImpl : public torch::nn::Module {
+ public:
+  MultiHeadAttentionImpl(int64_t dim, int64_t heads, double dropout);
+  // queries (B, Lq, d), keys_values (B, Lk, d) -> (B, Lq, d)
+  torch::Tensor forward(const torch::Tensor& queries, const torch::Tensor& keys_values, const Rotary& rotary_q,
+                        const Rotary& rotary_k);
+
+ private:
+  torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, L, d) -> (B, h, L, d/h)
+  int64_t heads_;
+  torch::nn::Linear to_q_{nullptr}, to_k_{nullptr}, to_v_{nullptr}, to_out_{nullptr};
+  torch::nn::Dropout attention_dropout_{nullptr};
+};
+TORCH_MODULE(MultiHeadAttention);
+
+// Feature-wise linear modulation by the diffusion time: y -> (1 + gamma) * y + beta.
+class FilmImpl : public torch::nn::Module {
+ public:
+  explicit FilmImpl(int64_t dim);
+  // y (B, L, d), time (B, d)
+  torch::Tensor forward(const torch::Tensor& y, const torch::Tensor& time);
+
+ private:
+  torch::nn::Linear to_scale_shift_{nullptr};
+};
+TORCH_MODULE(Film);
+
+// Position-wise feed-forward: Linear, GELU, dropout, Linear.
+class FeedForwardImpl : public torch::nn::Module {
+ public:
+  FeedForwardImpl(int64_t dim, int64_t hidden, double dropout);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  torch::nn::Sequential net_{nullptr};
+};
+TORCH_MODULE(FeedForward);
+
+// Sinusoidal embedding of integer diffusion times t (B,) -> (B, dim), [sin | cos].
+torch::Tensor sinusoidal_time_embedding(const torch::Tensor& t, int64_t dim);
+
+// Pre-LN transformer encoder layer with rotary self-attention (the music encoder).
+class EncoderLayerImpl : public torch::nn::Module {
+ public:
+  EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
+  torch::Tensor forward(const torch::Tensor& x, const Rotary& rotary);
+
+ private:
+  torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
+  MultiHeadAttention attention_{nullptr};
+  FeedForward feed_forward_{nullptr};
+  torch::nn::Dropout dropout_{nullptr};
+};
+TORCH_MODULE(EncoderLayer);
+
+// The EDGE decoder block D(x, T, M) of Eq. 5: FiLM-modulated self-attention over all dancers'
+// tokens, cross-attention to the music and time memory, and feed-forward, each pre-LN + residual.
+class DecoderBlockImpl : public torch::nn::Module {
+ public:
+  DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
+  // x (B, L, d), memory (B, M, d), time (B, d)
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
+                        const Rotary& rotary_x, const Rotary& rotary_memory);
+
+ private:
+  torch::nn::LayerNorm norm_self_{nullptr}, norm_cross_{nullptr}, norm_ff_{nullptr};
+  MultiHeadAttention self_attention_{nullptr}, cross_attention_{nullptr};
+  FeedForward feed_forward_{nullptr};
+  Film film_self_{nullptr}, film_cross_{nullptr}, film_ff_{nullptr};
+  torch::nn::Dropout dropout_{nullptr};
+};
+TORCH_MODULE(DecoderBlock);
+
+}  // namespace troupe::tcdiff

@@ -1,0 +1,30 @@
+#include "model/tcdiff/multi_dancer_transformer.h"
+
+namespace troupe::tcdiff {
+namespace nn = torch::nn;
+
+MultiDancerTransformerImpl::MultiDancerTransformerImpl(const TcdiffConfig& config) : head_dim_(config.head_dim()) {
+  blocks_ = register_module("blocks", nn::ModuleList());
+  for (int64_t i = 0; i < config.layers; ++i)
+    blocks_->push_back(DecoderBlock(config.latent_dim, config.heads, config.ff_dim, config.dropout));
+  output_projection_ = register_module("output_projection", nn::Linear(config.latent_dim, config.frame_dim));
+  if (config.use_footwork_adaptor) footwork_adaptor_ = register_module("footwork_adaptor", FootworkAdaptor(config));
+}
+
+torch::Tensor MultiDancerTransformerImpl::forward(const torch::Tensor& tokens, const torch::Tensor& memory,
+                                                  const torch::Tensor& time, const torch::Tensor& music,
+                                                  const torch::Tensor& trajectory) {
+  const int64_t B = tokens.size(0), C = tokens.size(1), S = tokens.size(2), d = tokens.size(3);
+  // Frame-major sequence of all dancers' tokens; a token's rotary position is its frame, so
+  // attention sees time distances and the same frame of every dancer at distance 0.
+  auto x = tokens.permute({0, 2, 1, 3}).reshape({B, S * C, d});
+  const auto device = tokens.device();
+  const auto rotary_x = Rotary::at_positions(torch::arange(S, device).repeat_interleave(C), head_dim_);
+  const auto rotary_memory = Rotary::at_positions(torch::arange(memory.size(1), device), head_dim_);
+  for (const auto& block : *blocks_) x = block->as<DecoderBlockImpl>()->forward(x, memory, time, rotary_x, rotary_memory);
+  const auto raw = output_projection_(x).reshape({B, S, C, -1}).permute({0, 2, 1, 3});  // r: (B, C, S, 151)
+  if (!footwork_adaptor_) return raw;
+  return footwork_adaptor_(raw, time, music, trajectory);
+}
+
+}  // namespace troupe::tcdiff

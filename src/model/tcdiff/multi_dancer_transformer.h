@@ -1,0 +1,28 @@
+#pragma once
+// Multi-Dancer Transformer (paper §3.3): decoder blocks over the tokens of all dancers and
+// frames give the raw motion r (Eq. 5); the Footwork Adaptor turns it into x0 (Eq. 6-7).
+#include <torch/torch.h>
+
+#include "model/tcdiff/config.h"
+#include "model/tcdiff/footwork_adaptor.h"
+#include "model/tcdiff/layers.h"
+
+namespace troupe::tcdiff {
+
+class MultiDancerTransformerImpl : public torch::nn::Module {
+ public:
+  explicit MultiDancerTransformerImpl(const TcdiffConfig& config);
+  // tokens (B, C, S, d), memory (B, M, d), time (B, d), music (B, S, d),
+  // trajectory (B, C, S, 2) -> x0 (B, C, S, 151)
+  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
+                        const torch::Tensor& music, const torch::Tensor& trajectory);
+
+ private:
+  int64_t head_dim_;
+  torch::nn::ModuleList blocks_{nullptr};
+  torch::nn::Linear output_projection_{nullptr};
+  FootworkAdaptor footwork_adaptor_{nullptr};
+};
+TORCH_MODULE(MultiDancerTransformer);
+
+}  // namespace troupe::tcdiff

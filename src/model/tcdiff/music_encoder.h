@@ -1,0 +1,32 @@
+#pragma once
+// Music encoder of the denoiser: an MLP from the per-frame music features to the latent width,
+// then pre-LN transformer encoder layers. For classifier-free guidance a sample's music can be
+// replaced by learned "no music" embeddings.
+#include <torch/torch.h>
+
+#include "model/tcdiff/config.h"
+#include "model/tcdiff/layers.h"
+
+namespace troupe::tcdiff {
+
+struct EncodedMusic {
+  torch::Tensor tokens;  // (B, S, d) per-frame music tokens (cross-attention memory)
+  torch::Tensor pooled;  // (B, d) summary added to the FiLM time vector
+};
+
+class MusicEncoderImpl : public torch::nn::Module {
+ public:
+  explicit MusicEncoderImpl(const TcdiffConfig& config);
+  // music (B, S, F), keep (B,) bool: false = guidance's unconditional branch.
+  EncodedMusic forward(const torch::Tensor& music, const torch::Tensor& keep);
+
+ private:
+  int64_t heads_;
+  torch::nn::Sequential projection_{nullptr};
+  torch::nn::ModuleList layers_{nullptr};
+  torch::nn::Sequential pool_projection_{nullptr};
+  torch::Tensor null_tokens_, null_pooled_;  // learned "no music" (1, 1, d) and (1, d)
+};
+TORCH_MODULE(MusicEncoder);
+
+}  // namespace troupe::tcdiff

@@ -1,0 +1,2 @@
+troupe_add_gtest(troupe_diffusion_tests SOURCES schedule_test.cpp diffusion_test.cpp LIBS troupe_diffusion)
+troupe_use_torch(troupe_diffusion_tests)

@@ -1,0 +1,155 @@
+#include "core/npz.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "io_test_util.h"
+
+namespace troupe {
+namespace {
+
+using troupe::testing::fixture;
+using troupe::testing::ramp;
+using troupe::testing::read_bytes;
+using troupe::testing::temp_path;
+using Shape = std::vector<size_t>;
+
+void expect_array(const Npz& npz, const std::string& name, const Shape& shape, const std::string& dtype,
+                  const std::vector<double>& values) {
+  const NpyArray& a = npz.array(name);
+  EXPECT_EQ(a.shape, shape) << name;
+  EXPECT_EQ(a.dtype, dtype) << name;
+  EXPECT_EQ(a.data, values) << name;
+}
+
+class NumpyNpz : public ::testing::TestWithParam<const char*> {};
+
+// make_fixtures.py npz_members(), through np.savez and np.savez_compressed.
+TEST_P(NumpyNpz, ReadsEveryMember) {
+  const Npz npz = read_npz(fixture(std::string("npz/") + GetParam()));
+  EXPECT_EQ(npz.arrays.size(), 5u);
+  expect_array(npz, "poses", {2, 3, 4}, "<f4", ramp(24, 0.125, -3.0));
+  expect_array(npz, "trans", {3, 3}, "<f8", ramp(9, 0.5, -1.25));  // stored Fortran-ordered
+  expect_array(npz, "counts", {2, 2}, "<i4", ramp(4, 3, -2));
+  expect_array(npz, "flags", {3}, "|b1", {1, 0, 1});
+  expect_array(npz, "fps", {}, "<i8", {30});
+  EXPECT_EQ(npz.strings.size(), 2u);
+  EXPECT_EQ(npz.string("up"), "z");
+  EXPECT_EQ(npz.string("title"), "T\xc3\xa4nzer \xe2\x99\xaa");
+}
+
+INSTANTIATE_TEST_SUITE_P(SavezAndCompressed, NumpyNpz,
+                         ::testing::Values("motion_savez.npz", "motion_savez_compressed.npz"),
+                         [](const auto& info) { return info.index == 0 ? "savez" : "savez_compressed"; });
+
+// A motion export as Troupe writes it: float32 poses, float32 trans, int64 fps, up axis.
+NpzWriter motion_writer() {
+  NpzWriter w;
+  std::vector<float> poses(2 * 4 * 72);
+  for (size_t i = 0; i < poses.size(); ++i) poses[i] = static_cast<float>(ramp(poses.size(), 0.125, -3.0)[i]);
+  w.add_float32("poses", {2, 4, 72}, poses.data());
+  w.add("trans", NpyArray{{2, 4, 3}, ramp(24, 0.5, -1.25), "<f4"});
+  w.add("frame_ids", NpyArray{{4}, {0, 1, -2, 1099511627777.0}, "<i8"});
+  w.add_int64("fps", 30);
+  w.add_string("up", "z");
+  w.add_string("title", "T\xc3\xa4nzer \xe2\x99\xaa \xf0\x9f\x8e\xb5");  // 4-byte UTF-8 too
+  w.add_string("empty", "");
+  w.add_string("inner_nul", std::string("a\0b", 3));
+  return w;
+}
+
+TEST(NpzWrite, OurReaderReadsBackEverything) {
+  const std::string path = temp_path("motion.npz");
+  motion_writer().write(path);
+  const Npz npz = read_npz(path);
+  expect_array(npz, "poses", {2, 4, 72}, "<f4", ramp(576, 0.125, -3.0));
+  expect_array(npz, "trans", {2, 4, 3}, "<f4", ramp(24, 0.5, -1.25));
+  expect_array(npz, "frame_ids", {4}, "<i8", {0, 1, -2, 1099511627777.0});
+  expect_array(npz, "fps", {}, "<i8", {30});
+  EXPECT_EQ(npz.string("up"), "z");
+  EXPECT_EQ(npz.string("title"), "T\xc3\xa4nzer \xe2\x99\xaa \xf0\x9f\x8e\xb5");
+  EXPECT_EQ(npz.string("empty"), "");
+  EXPECT_EQ(npz.string("inner_nul"), std::string("a\0b", 3));
+  std::filesystem::remove(path);
+}
+
+constexpr char kPythonCheck[] = R"(
+import sys, zipfile
+import numpy as np
+path = sys.argv[1]
+assert all(i.compress_type == zipfile.ZIP_STORED for i in zipfile.ZipFile(path).infolist())
+d = np.load(path)
+assert sorted(d.files) == ['empty', 'fps', 'frame_ids', 'inner_nul', 'poses', 'title', 'trans', 'up'], d.files
+p = d['poses']
+assert p.dtype == np.float32 and p.shape == (2, 4, 72)
+assert (p.ravel() == (np.arange(576) % 61) * 0.125 - 3.0).all()
+assert d['trans'].dtype == np.float32 and (d['trans'].ravel() == np.arange(24) * 0.5 - 1.25).all()
+assert d['frame_ids'].dtype == np.int64 and d['frame_ids'].tolist() == [0, 1, -2, 2**40 + 1]
+assert d['fps'].dtype == np.int64 and d['fps'].shape == () and int(d['fps']) == 30
+assert d['up'].dtype == np.dtype('<U1') and str(d['up']) == 'z'
+assert str(d['title']) == 'T\u00e4nzer \u266a \U0001f3b5', str(d['title'])
+assert str(d['empty']) == ''
+assert str(d['inner_nul']) == 'a\x00b', repr(str(d['inner_nul']))
+)";
+
+TEST(NpzWrite, NumpyLoadsOurNpz) {
+  TROUPE_REQUIRE_PYTHON(python);
+  const std::string path = temp_path("motion_for_numpy.npz");
+  motion_writer().write(path);
+  EXPECT_TRUE(troupe::testing::python_accepts(python, kPythonCheck, path));
+  std::filesystem::remove(path);
+}
+
+TEST(NpzWrite, RefusesWhatNumpyCouldNotReadBack) {
+  NpzWriter w;
+  w.add_int64("fps", 30);
+  EXPECT_THROW(w.add_int64("fps", 60), Error);                   // a member twice
+  EXPECT_THROW(w.add_string("bad", "\xc3"), Error);              // cut UTF-8
+  EXPECT_THROW(w.add_string("overlong", "\xc0\xaf"), Error);     // '/' spelled in two bytes
+  EXPECT_THROW(w.add_string("surrogate", "\xed\xa0\x80"), Error);
+  EXPECT_THROW(w.add("ids", NpyArray{{1}, {0.5}, "<i8"}), Error);
+  EXPECT_THROW(NpzWriter().write(temp_path("nothing.npz")), Error);
+  EXPECT_FALSE(std::filesystem::exists(temp_path("nothing.npz")));
+}
+
+TEST(NpzRead, BrokenFilesAreErrorsNamingTheFile) {
+  const auto expect_error_naming = [](const std::string& path) {
+    try {
+      read_npz(path);
+      ADD_FAILURE() << "read " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  };
+  expect_error_naming("/nonexistent/motion.npz");
+  expect_error_naming(std::filesystem::temp_directory_path().string());
+  const std::string original = read_bytes(fixture("npz/motion_savez_compressed.npz"));
+  const std::string path = temp_path("broken.npz");
+  for (const size_t keep : {size_t{0}, size_t{100}, original.size() / 2, original.size() - 1}) {
+    std::ofstream(path, std::ios::binary) << original.substr(0, keep);
+    expect_error_naming(path);
+  }
+  std::string flipped = original;
+  flipped[original.size() / 3] ^= 0x55;  // inside a deflated member: CRC or inflate error
+  std::ofstream(path, std::ios::binary) << flipped;
+  expect_error_naming(path);
+  std::filesystem::remove(path);
+}
+
+TEST(NpzRead, MissingMembersAreErrorsNamingThem) {
+  const Npz npz = read_npz(fixture("npz/motion_savez.npz"));
+  try {
+    npz.array("root_orient");
+    FAIL() << "found a member that is not there";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("root_orient"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("motion_savez.npz"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(npz.string("poses"), Error);  // an array, not a string
+}
+
+}  // namespace
+}  // namespace troupe

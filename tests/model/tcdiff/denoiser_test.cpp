@@ -1,0 +1,114 @@
+#include "model/tcdiff/denoiser.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "model/tcdiff/footwork_adaptor.h"
+
+namespace troupe::tcdiff {
+namespace {
+
+TcdiffConfig tiny(FusionMode mode, int64_t dancers) {
+  auto c = tcdiff_preset("tiny");
+  c.fusion = mode;
+  c.dancers = dancers;
+  c.window = 12;
+  return c;
+}
+
+torch::Tensor run(Denoiser& model, int64_t B, int64_t C) {
+  const auto& c = model->config();
+  const auto x = torch::randn({B, C, c.window, c.frame_dim});
+  const auto music = torch::randn({B, c.window, c.music_dim});
+  const auto t = torch::randint(0, c.diffusion_steps, {B}, torch::kLong);
+  const auto keep = torch::tensor(std::vector<uint8_t>(B, 1)).to(torch::kBool);
+  return model(x, music, t, keep);
+}
+
+TEST(Denoiser, ShapesAndFiniteOutputsInBothFusionModes) {
+  torch::manual_seed(0);
+  for (auto mode : {FusionMode::kPaper, FusionMode::kCountAgnostic})
+    for (int64_t C = 2; C <= 5; ++C) {
+      Denoiser model(tiny(mode, C));
+      const auto y = run(model, 2, C);
+      ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, C, 12, 151}));
+      EXPECT_TRUE(torch::isfinite(y).all().item<bool>());
+    }
+}
+
+TEST(Denoiser, CountAgnosticModelServesAnyDancerCount) {
+  torch::manual_seed(1);
+  Denoiser model(tiny(FusionMode::kCountAgnostic, 0));
+  for (int64_t C : {1, 2, 6, 10}) EXPECT_EQ(run(model, 1, C).size(1), C);
+  EXPECT_THROW(run(model, 1, 11), Error);
+}
+
+TEST(Denoiser, PaperFusionRejectsAnotherDancerCount) {
+  Denoiser model(tiny(FusionMode::kPaper, 3));
+  EXPECT_THROW(run(model, 1, 4), Error);
+}
+
+TEST(Denoiser, FusionProjectionMixesDancers) {
+  // With fusion, dancer 0's output depends on dancer 1's input; without it (and without the
+  // group-level attention, i.e. zero layers) it would not. Checks the group agent is real.
+  torch::manual_seed(2);
+  auto c = tiny(FusionMode::kCountAgnostic, 2);
+  c.layers = 0;
+  c.use_footwork_adaptor = false;
+  for (bool fusion : {true, false}) {
+    c.use_fusion_projection = fusion;
+    Denoiser model(c);
+    model->eval();
+    auto x = torch::randn({1, 2, 12, 151});
+    const auto music = torch::randn({1, 12, c.music_dim});
+    const auto t = torch::tensor({5}, torch::kLong), keep = torch::tensor({true});
+    const auto before = model(x, music, t, keep);
+    x[0][1] += 1.0;
+    const auto after = model(x, music, t, keep);
+    const bool dancer0_changed = !torch::allclose(before[0][0], after[0][0]);
+    EXPECT_EQ(dancer0_changed, fusion);
+  }
+}
+
+TEST(FootworkAdaptor, ReplacesOnlyTheLowerBodyAndReadsDisplacements) {
+  torch::manual_seed(3);
+  auto c = tiny(FusionMode::kCountAgnostic, 2);
+  FootworkAdaptor adaptor(c);
+  const auto raw = torch::randn({1, 2, 12, 151});
+  const auto time = torch::randn({1, c.latent_dim}), music = torch::randn({1, 12, c.latent_dim});
+  const auto trajectory = torch::randn({1, 2, 12, 2});
+  const auto out = adaptor(raw, time, music, trajectory);
+
+  const auto lower = lower_body_channels();
+  ASSERT_EQ(lower.size(), 59u);
+  EXPECT_EQ(std::count(lower.begin(), lower.end(), 4) + std::count(lower.begin(), lower.end(), 5), 0)
+      << "the given trajectory is not a lower-body output";
+  auto upper_mask = torch::ones({151}, torch::kBool);
+  upper_mask.index_put_({torch::tensor(lower)}, false);
+  EXPECT_TRUE(torch::equal(out.index({"...", upper_mask}), raw.index({"...", upper_mask})));
+  EXPECT_FALSE(torch::allclose(out.index({"...", torch::tensor(lower)}), raw.index({"...", torch::tensor(lower)})));
+  // It conditions on displacement, not position: moving a dancer's whole path changes nothing.
+  const auto shifted = adaptor(raw, time, music, trajectory + torch::tensor({0.3f, -0.2f}));
+  EXPECT_TRUE(torch::allclose(shifted, out, 1e-6, 1e-6));
+  auto bent = trajectory.clone();
+  bent[0][0][6] += 0.5;
+  EXPECT_FALSE(torch::allclose(adaptor(raw, time, music, bent), out));
+}
+
+TEST(Denoiser, ParameterCountsCoverEveryPart) {
+  Denoiser model(tiny(FusionMode::kPaper, 3));
+  const auto counts = model->parameter_counts();
+  int64_t total = 0;
+  for (const auto& p : model->parameters()) total += p.numel();
+  int64_t sum = 0;
+  for (const auto& [name, n] : counts)
+    if (name.find("(in the transformer)") == std::string::npos) sum += n;
+  EXPECT_EQ(sum, total);
+  EXPECT_GT(counts.at("fusion_projection"), 0);
+  EXPECT_GT(counts.at("footwork_adaptor (in the transformer)"), 0);
+}
+
+}  // namespace
+}  // namespace troupe::tcdiff
