@@ -12,5 +12,8 @@ struct GlobalOptions {
 
 void add_inspect_command(CLI::App& app, const GlobalOptions& global);
 void add_skeleton_command(CLI::App& app, const GlobalOptions& global);
+void add_features_command(CLI::App& app, const GlobalOptions& global);
+void add_beats_command(CLI::App& app, const GlobalOptions& global);
+void add_model_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace troupe::cli

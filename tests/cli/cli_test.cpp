@@ -30,6 +30,7 @@ TEST(Cli, HelpListsTheSubcommands) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_TRUE(contains(r.output, "inspect")) << r.output;
   EXPECT_TRUE(contains(r.output, "skeleton")) << r.output;
+  EXPECT_TRUE(contains(r.output, "model")) << r.output;
   EXPECT_TRUE(contains(r.output, "--threads")) << r.output;
 }
 
@@ -68,6 +69,25 @@ TEST(Cli, InspectReportsShapeOfAnArray) {
   const auto r = run_troupe(std::string("inspect --json ") + TROUPE_TEST_DATA + "/savgol/input.npy");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "\"shape\": [\n    64\n  ]")) << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, ModelInfoParameterCountMatchesTheHandCount) {
+  // docs/tcdiff.md derives 54,789,957 parameters for the paper config with C = 5 (35-d music).
+  const auto r = run_troupe("model info --config paper --dancers 5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "\"total\": 54789957")) << r.output;
+  EXPECT_TRUE(contains(r.output, "\"fusion_projection\": 6296064")) << r.output;
+  EXPECT_TRUE(contains(r.output, "\"footwork_adaptor (in the transformer)\": 1277614")) << r.output;
+}
+
+TEST(Cli, ModelInfoRejectsAnUnknownConfig) {
+  const auto r = run_troupe("model info --config huge");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.output, "unknown model config 'huge'")) << r.output;
 }
 
 }  // namespace

@@ -1,0 +1,224 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "core/error.h"
+#include "eval/frechet.h"
+#include "eval/group.h"
+#include "eval/pfc.h"
+#include "eval/tif.h"
+
+namespace troupe::eval {
+using nlohmann::json;
+using torch::indexing::Slice;
+
+namespace {
+
+// One scored window of a clip: beats already in the window's frames.
+struct Chunk {
+  torch::Tensor joints;  // (C, L, 24, 3) float64, Z-up
+  bool has_music = false;
+  std::vector<int64_t> beats;  // music beat frames within the window
+  torch::Tensor trajectory;    // (C, L, 2) or undefined
+};
+
+void validate(const GroupClip& clip, const std::string& what) {
+  const auto& j = clip.joints;
+  if (!j.defined() || j.dim() != 4 || j.size(0) < 1 || j.size(2) != 24 || j.size(3) != 3)
+    throw Error(what + ": expected joints (C, T, 24, 3)");
+  if (j.size(1) < 3) throw Error(what + ": needs at least 3 frames");
+  const auto& r = clip.requested_trajectory;
+  if (r.defined() && (r.dim() != 3 || r.size(0) != j.size(0) || r.size(1) != j.size(1) || r.size(2) != 2))
+    throw Error(what + ": requested trajectory must be (C, T, 2) like the joints");
+}
+
+// Windows of chunk_frames every chunk_stride frames (a shorter clip is one window), after the
+// optional cap; chunk_frames = 0 keeps whole clips.
+std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol& p, int64_t max_frames,
+                             const std::string& what) {
+  std::vector<Chunk> chunks;
+  for (size_t i = 0; i < clips.size(); ++i) {
+    const auto& clip = clips[i];
+    validate(clip, what + " clip " + std::to_string(i));
+    int64_t T = clip.joints.size(1);
+    if (max_frames > 0) T = std::min(T, max_frames);
+    const int64_t length = p.chunk_frames > 0 ? std::min(p.chunk_frames, T) : T;
+    const int64_t stride = p.chunk_stride > 0 ? p.chunk_stride : length;
+    const auto beats = beat_frames(clip.music_beat_times, p.fps, T);
+    for (int64_t start = 0; start + length <= T; start += stride) {
+      Chunk c;
+      c.joints = clip.joints.index({Slice(), Slice(start, start + length)}).to(torch::kFloat64);
+      c.has_music = !clip.music_beat_times.empty();
+      for (int64_t b : beats)
+        if (b >= start && b < start + length) c.beats.push_back(b - start);
+      if (clip.requested_trajectory.defined())
+        c.trajectory = clip.requested_trajectory.index({Slice(), Slice(start, start + length)});
+      chunks.push_back(std::move(c));
+    }
+  }
+  return chunks;
+}
+
+json mean_or_null(const std::vector<double>& values) {
+  if (values.empty()) return nullptr;
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+// Clip-level means; GCD's `if score:` rule optionally drops clips scoring exactly 0 (§3.3, §4.2).
+json mean_of_clip_scores(std::vector<double> scores, bool drop_zero) {
+  if (drop_zero) scores.erase(std::remove(scores.begin(), scores.end(), 0.0), scores.end());
+  return mean_or_null(scores);
+}
+
+torch::Tensor single_dancer_yup(const Chunk& c, const Protocol& p) {
+  auto yup = zup_to_yup_points(c.joints);
+  if (p.zero_root_at_first_frame) yup = yup - yup.index({Slice(), Slice(0, 1), Slice(0, 1)});
+  return yup;
+}
+
+json comparison_json(const FeatureComparison& c) {
+  return {{"fid", c.frechet},
+          {"div", c.diversity_generated},
+          {"div_reference", c.diversity_reference},
+          {"generated_samples", c.generated_samples},
+          {"reference_samples", c.reference_samples},
+          {"singular_covariance", c.singular_covariance}};
+}
+
+// One feature row block per chunk, e.g. (C, 72) per-dancer kinetic vectors.
+template <typename Extract>
+std::vector<torch::Tensor> per_chunk(const std::vector<Chunk>& chunks, Extract&& extract) {
+  std::vector<torch::Tensor> rows;
+  for (const auto& c : chunks) rows.push_back(extract(c));
+  return rows;
+}
+
+// The single-dancer kinetic vectors of each chunk under the protocol, (C, 72) each.
+std::vector<torch::Tensor> dancer_kinetic_features(const std::vector<Chunk>& chunks, const Protocol& p) {
+  return per_chunk(chunks, [&](const Chunk& c) { return kinetic_features(single_dancer_yup(c, p), p.kinetic); });
+}
+
+json feature_metrics(const std::vector<Chunk>& generated, const std::vector<Chunk>& reference,
+                     const std::vector<torch::Tensor>& generated_kinetic,
+                     const std::vector<torch::Tensor>& reference_kinetic, const Protocol& p) {
+  const auto geometric = [&](const Chunk& c) { return geometric_features(single_dancer_yup(c, p)); };
+  const auto group = [&](const Chunk& c) {
+    return group_kinetic_features(zup_to_yup_points(c.joints), p.group_frame_time).unsqueeze(0);
+  };
+  const auto compare = [&](const std::vector<torch::Tensor>& g, const std::vector<torch::Tensor>& r) {
+    return comparison_json(compare_feature_sets(torch::cat(g), torch::cat(r), p.std_epsilon));
+  };
+  return {{"kinetic", compare(generated_kinetic, reference_kinetic)},
+          {"geometric", compare(per_chunk(generated, geometric), per_chunk(reference, geometric))},
+          {"gmr", compare(per_chunk(generated, group), per_chunk(reference, group))}};
+}
+
+json beat_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
+  std::vector<double> fact, bailando;
+  for (const auto& c : chunks) {
+    if (!c.has_music) continue;
+    double f = 0, b = 0;
+    for (int64_t d = 0; d < c.joints.size(0); ++d) {
+      f += beat_alignment_fact(c.joints[d], c.beats, p.fact_beats);
+      b += beat_alignment_bailando(c.joints[d], c.beats, p.bailando_beats);
+    }
+    fact.push_back(f / c.joints.size(0));
+    bailando.push_back(b / c.joints.size(0));
+  }
+  const auto fact_score = mean_of_clip_scores(fact, p.drop_zero_scores);
+  const auto bailando_score = mean_of_clip_scores(bailando, p.drop_zero_scores);
+  return {{"mmc", p.mmc == BeatConvention::kFact ? fact_score : bailando_score},
+          {"beat_align_fact", fact_score},
+          {"beat_align_bailando", bailando_score},
+          {"clips_with_music", fact.size()}};
+}
+
+json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vector<torch::Tensor>& dancer_kinetic,
+                               const ReferenceStatistics& reference_kinetic, const Protocol& p) {
+  std::vector<double> gmc, gmc_codancers, tif_a, tif_b, tif_c, tif_d, close, fidelity_mean, fidelity_max;
+  double minimum_distance = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const auto& c = chunks[i];
+    if (c.joints.size(0) < 2) continue;
+    gmc.push_back(group_motion_correlation(zup_to_yup_points(c.joints), p.group_frame_time));
+    gmc_codancers.push_back(group_motion_correlation_codancers(dancer_kinetic[i], reference_kinetic));
+    const auto tif = trajectory_intersection_frequency(c.joints);
+    tif_a.push_back(tif.ordered_pairs_per_frame);
+    tif_b.push_back(tif.unordered_pairs_per_frame);
+    tif_c.push_back(tif.pair_slot_fraction);
+    tif_d.push_back(tif.frames_with_collision);
+    const auto spacing = root_spacing(c.joints, p.close_distance);
+    minimum_distance = std::min(minimum_distance, spacing.minimum_distance);
+    close.push_back(spacing.close_frame_fraction);
+  }
+  for (const auto& c : chunks) {
+    if (!c.trajectory.defined()) continue;
+    const auto f = formation_fidelity(c.joints, c.trajectory);
+    fidelity_mean.push_back(f.mean_distance);
+    fidelity_max.push_back(f.max_distance);
+  }
+  return {
+      {"gmc", mean_of_clip_scores(gmc, p.drop_zero_scores)},
+      {"gmc_codancers", mean_or_null(gmc_codancers)},
+      {"tif",
+       {{"unordered_pairs_per_frame", mean_or_null(tif_b)},
+        {"ordered_pairs_per_frame", mean_or_null(tif_a)},
+        {"pair_slot_fraction", mean_or_null(tif_c)},
+        {"frames_with_collision", mean_or_null(tif_d)}}},
+      {"root_spacing",
+       {{"minimum_distance", close.empty() ? json(nullptr) : json(minimum_distance)},
+        {"close_frame_fraction", mean_or_null(close)}}},
+      {"formation_fidelity",
+       {{"mean_distance", mean_or_null(fidelity_mean)},
+        {"max_distance",
+         fidelity_max.empty() ? json(nullptr) : json(*std::max_element(fidelity_max.begin(), fidelity_max.end()))}}},
+      {"group_clips", gmc.size()}};
+}
+
+json physical_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
+  std::vector<torch::Tensor> pfc, left, right, frozen;
+  auto freezing = p.freezing;
+  freezing.fps = p.fps;
+  for (const auto& c : chunks) {
+    pfc.push_back(physical_foot_contact(c.joints));
+    const auto skating = foot_skating_ratio(c.joints);
+    left.push_back(skating.left);
+    right.push_back(skating.right);
+    frozen.push_back(freezing_rate(c.joints, freezing));
+  }
+  const auto mean = [](const std::vector<torch::Tensor>& v) { return torch::cat(v).mean().item<double>(); };
+  const double l = mean(left), r = mean(right);
+  return {{"pfc", mean(pfc)},
+          {"foot_skating", {{"left", l}, {"right", r}, {"mean", 0.5 * (l + r)}}},
+          {"freezing_rate", mean(frozen)}};
+}
+
+}  // namespace
+
+json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupClip>& reference,
+              const Protocol& protocol) {
+  torch::NoGradGuard no_grad;
+  const auto gen = chunks_of(generated, protocol, protocol.generated_max_frames, "generated");
+  const auto ref = chunks_of(reference, protocol, 0, "reference");
+  if (gen.size() < 2 || ref.size() < 2)
+    throw Error("evaluate: needs at least 2 generated and 2 reference clips (after chunking)");
+  const auto gen_kinetic = dancer_kinetic_features(gen, protocol);
+  const auto ref_kinetic = dancer_kinetic_features(ref, protocol);
+  json metrics = feature_metrics(gen, ref, gen_kinetic, ref_kinetic, protocol);
+  metrics.update(beat_metrics(gen, protocol));
+  metrics.update(group_interaction_metrics(
+      gen, gen_kinetic, reference_statistics(torch::cat(ref_kinetic), protocol.std_epsilon), protocol));
+  metrics.update(physical_metrics(gen, protocol));
+  return {{"protocol", to_json(protocol)},
+          {"counts",
+           {{"generated_clips", generated.size()},
+            {"generated_chunks", gen.size()},
+            {"reference_clips", reference.size()},
+            {"reference_chunks", ref.size()}}},
+          {"metrics", metrics}};
+}
+
+}  // namespace troupe::eval

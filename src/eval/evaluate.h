@@ -1,0 +1,26 @@
+#pragma once
+// The metric library's entry point: score generated group clips against reference clips under a
+// protocol and return a JSON report (metrics, counts, and the protocol with every constant).
+// Everything is in memory so that `troupe eval` (or a training loop) can wrap it.
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "eval/protocol.h"
+
+namespace troupe::eval {
+
+struct GroupClip {
+  torch::Tensor joints;                  // (C, T, 24, 3) joint positions, Z-up metres, protocol fps
+  std::vector<double> music_beat_times;  // seconds from the clip's first frame; empty: no music
+  torch::Tensor requested_trajectory;    // (C, T, 2) pelvis x-y asked for; undefined: none
+};
+
+// Single-dancer metrics pool every dancer of every (chunked) clip; group metrics take one sample
+// per chunk. Beat alignment and formation fidelity skip clips without music or trajectory.
+// Throws troupe::Error for malformed clips or fewer than 2 generated or reference samples.
+nlohmann::json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupClip>& reference,
+                        const Protocol& protocol);
+
+}  // namespace troupe::eval

@@ -1,0 +1,113 @@
+#include "model/dbn/generate.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/error.h"
+#include "motion/representation.h"
+#include "motion/savgol.h"
+
+namespace troupe::dbn {
+namespace {
+
+// (B, C, 2) or (B, C, T0, 2) -> (B, C, T0, 2) as the model's dtype and device.
+torch::Tensor seed_window(const torch::Tensor& seed, const torch::TensorOptions& options) {
+  if (!((seed.dim() == 3 || seed.dim() == 4) && seed.size(-1) == 2 && seed.size(1) >= 1 &&
+        (seed.dim() == 3 || seed.size(2) >= 1))) {
+    std::ostringstream problem;
+    problem << "DBN seed must be (batch, dancers, 2) or (batch, dancers, frames, 2), got " << seed.sizes();
+    throw Error(problem.str());
+  }
+  return (seed.dim() == 3 ? seed.unsqueeze(2) : seed).to(options);
+}
+
+// Music padded at the end, by repeating its last frame, to `frames` frames. Only predictions of
+// frames past the requested length read the padding, and those are discarded.
+torch::Tensor padded_music(const torch::Tensor& music, int64_t frames) {
+  const auto missing = frames - music.size(1);
+  if (missing <= 0) return music;
+  return torch::cat({music, music.narrow(1, music.size(1) - 1, 1).expand({music.size(0), missing, music.size(2)})}, 1);
+}
+
+// Puts the model in eval mode (no dropout) and restores its mode on leaving, so generation can
+// run in the middle of training.
+class EvalModeGuard {
+ public:
+  explicit EvalModeGuard(DanceBeatNavigator& model) : model_(model), was_training_(model->is_training()) {
+    model_->eval();
+  }
+  ~EvalModeGuard() { model_->train(was_training_); }
+
+ private:
+  DanceBeatNavigator& model_;
+  bool was_training_;
+};
+
+}  // namespace
+
+torch::Tensor preset_formation(const std::string& name, int64_t dancers, double spacing) {
+  if (dancers < 1) throw Error("a formation needs at least one dancer");
+  const auto place = torch::arange(dancers, torch::kFloat64) - (dancers - 1) / 2.0;  // centred index
+  const auto x = place * spacing;
+  if (name == "line") return torch::stack({x, torch::zeros_like(x)}, 1);
+  if (name == "v") return torch::stack({x, -place.abs() * (spacing / 2)}, 1);
+  throw Error("unknown formation '" + name + "' (expected line or v)");
+}
+
+torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
+                       int64_t frames) {
+  const auto& c = model->config();
+  const auto options = model->parameters().front().options();
+  auto history = seed_window(seed, options);
+  const auto batch = history.size(0), seed_frames = history.size(2);
+  if (music.dim() != 3 || music.size(0) != batch || music.size(2) != c.music_dim || music.size(1) < frames ||
+      frames < seed_frames) {
+    std::ostringstream problem;
+    problem << "DBN generation of " << frames << " frames from a " << seed_frames << "-frame seed " << seed.sizes()
+            << " needs music (batch " << batch << ", >= " << frames << " frames, " << c.music_dim << "), got "
+            << music.sizes() << (frames < seed_frames ? " (and frames >= the seed's frames)" : "");
+    throw Error(problem.str());
+  }
+  if (seed_frames < c.step) {
+    const auto last = history.narrow(2, seed_frames - 1, 1);
+    history = torch::cat({history, last.expand({batch, history.size(1), c.step - seed_frames, 2})}, 2);
+  }
+
+  torch::NoGradGuard no_grad;
+  EvalModeGuard eval(model);
+  const auto song = padded_music(music.to(options), frames + c.step);
+  auto trajectory = history;
+  while (trajectory.size(2) < frames) {
+    // The last min(known, W) frames predict frames known .. known+step-1 with their last `step` outputs.
+    const auto known = trajectory.size(2);
+    const auto context = std::min(known, c.window);
+    const auto start = known - context;
+    const auto predicted =
+        model->forward(trajectory.narrow(2, start, context), song.narrow(1, start, context + c.step));
+    trajectory = torch::cat({trajectory, predicted.narrow(2, context - c.step, c.step)}, 2);
+  }
+  return trajectory.narrow(2, 0, frames);
+}
+
+torch::Tensor smooth_trajectories(const torch::Tensor& trajectories, const DbnConfig& c) {
+  const auto frames = trajectories.size(2);
+  const auto window = std::min(c.savgol_window, frames % 2 == 1 ? frames : frames - 1);
+  return motion::savgol_filter(trajectories, window, std::min(c.savgol_order, window - 1), 2);
+}
+
+torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
+                                    int64_t frames, const motion::Normalizer* normalizer) {
+  const auto smoothed = smooth_trajectories(roll_out(model, seed, music, frames), model->config());
+  if (normalizer == nullptr) return smoothed;
+  if (normalizer->features() == 2) return normalizer->unnormalize(smoothed);
+  if (normalizer->features() == motion::kFrameDim) {
+    // The min-max scaling is per feature, so the root x, y features can be undone on their own.
+    auto frame = torch::zeros({smoothed.size(0), smoothed.size(1), frames, motion::kFrameDim}, smoothed.options());
+    frame.narrow(-1, motion::kTrajectoryBegin, 2).copy_(smoothed);
+    return normalizer->unnormalize(frame).narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
+  }
+  throw Error("DBN generation: the normalizer has " + std::to_string(normalizer->features()) +
+              " features; expected 2 (x, y) or " + std::to_string(motion::kFrameDim) + " (motion frames)");
+}
+
+}  // namespace troupe::dbn

@@ -1,0 +1,81 @@
+#include "model/dbn/losses.h"
+
+#include <sstream>
+
+#include "core/error.h"
+
+namespace troupe::dbn {
+namespace {
+
+// Frame-to-frame displacement along time: (B, C, T, 2) -> (B, C, T-1, 2).
+torch::Tensor displacement(const torch::Tensor& x) {
+  return x.narrow(2, 1, x.size(2) - 1) - x.narrow(2, 0, x.size(2) - 1);
+}
+
+}  // namespace
+
+torch::Tensor reconstruction_loss(const torch::Tensor& prediction, const torch::Tensor& target) {
+  return torch::mse_loss(prediction, target);
+}
+
+torch::Tensor velocity_loss(const torch::Tensor& prediction, const torch::Tensor& target) {
+  if (prediction.size(2) < 2) return prediction.sum() * 0;  // one frame has no velocity
+  return torch::mse_loss(displacement(prediction), displacement(target));
+}
+
+torch::Tensor distance_consistency_loss(const torch::Tensor& prediction, const torch::Tensor& target,
+                                        DistConPairs pairs) {
+  const auto dancers = prediction.size(1);
+  if (dancers < 2) return prediction.sum() * 0;  // no pairs
+  const auto error = prediction - target;        // (B, C, T, 2)
+  if (pairs == DistConPairs::kAdjacent) {
+    const auto spacing_error = error.narrow(1, 1, dancers - 1) - error.narrow(1, 0, dancers - 1);
+    return spacing_error.pow(2).mean();
+  }
+  // The pair differences (p^i - p^j) - (p̂^i - p̂^j) are differences of the per-dancer errors,
+  // and sum_{i<j} ||e_i - e_j||^2 = C sum_i ||e_i - ē||^2, which is O(C) instead of O(C^2).
+  const auto centred = error - error.mean(1, /*keepdim=*/true);
+  const auto pair_sum = dancers * centred.pow(2).sum({1, 3});  // (B, T)
+  return pair_sum.mean() / static_cast<double>(dancers - 1);
+}
+
+std::vector<std::pair<std::string, double>> DbnLoss::terms() const {
+  return {{"loss", total.item<double>()},
+          {"recon", recon.item<double>()},
+          {"vel", velocity.item<double>()},
+          {"distcon", distcon.item<double>()}};
+}
+
+DbnLoss dbn_loss(const torch::Tensor& prediction, const torch::Tensor& target, const DbnConfig& config) {
+  DbnLoss loss;
+  loss.recon = reconstruction_loss(prediction, target);
+  loss.velocity = velocity_loss(prediction, target);
+  loss.distcon = distance_consistency_loss(prediction, target, config.distcon_pairs);
+  loss.total = loss.recon + config.lambda_velocity * loss.velocity + config.lambda_distcon * loss.distcon;
+  return loss;
+}
+
+DbnWindow window_at(const torch::Tensor& trajectories, const torch::Tensor& music, int64_t start, const DbnConfig& c) {
+  const auto end = start + c.window + c.step;
+  if (trajectories.dim() != 4 || music.dim() != 3 || start < 0 || end > trajectories.size(2) || end > music.size(1)) {
+    std::ostringstream problem;
+    problem << "DBN window [" << start << ", " << end << ") does not fit clips of trajectories " << trajectories.sizes()
+            << " and music " << music.sizes();
+    throw Error(problem.str());
+  }
+  return {trajectories.narrow(2, start, c.window), music.narrow(1, start, c.window + c.step),
+          trajectories.narrow(2, start + c.step, c.window)};
+}
+
+DbnLoss dbn_loss(DanceBeatNavigator& model, const DbnWindow& window) {
+  return dbn_loss(model->forward(window.trajectories, window.music), window.targets, model->config());
+}
+
+torch::optim::AdamW make_optimizer(DanceBeatNavigator& model) {
+  const auto& c = model->config();
+  return torch::optim::AdamW(
+      model->parameters(),
+      torch::optim::AdamWOptions(c.learning_rate).betas({c.adam_beta1, c.adam_beta2}).weight_decay(c.weight_decay));
+}
+
+}  // namespace troupe::dbn

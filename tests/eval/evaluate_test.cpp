@@ -1,0 +1,83 @@
+#include "eval/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bodies.h"
+#include "core/error.h"
+
+namespace troupe::eval {
+namespace {
+
+// Groups of 3 dancers, 160 frames, with a beat every 0.5 s and a requested trajectory equal to
+// the sway path.
+std::vector<GroupClip> clips(int count, int seed) {
+  std::vector<GroupClip> out;
+  for (int i = 0; i < count; ++i) {
+    const auto roots = testing::standing_roots(3, 160, 1.5, seed + i);
+    GroupClip c;
+    c.joints = testing::body_zup(testing::dancing_poses(3, 160, 0.4, seed + i), roots);
+    for (double t = 0.25; t < 160 / 30.0; t += 0.5) c.music_beat_times.push_back(t);
+    c.requested_trajectory = roots.slice(2, 0, 2).clone();
+    out.push_back(c);
+  }
+  return out;
+}
+
+TEST(Protocols, AreNamedAndCarryTheirConstants) {
+  for (const auto& name : protocol_names()) EXPECT_EQ(protocol_named(name).name, name);
+  EXPECT_THROW(protocol_named("fact"), Error);
+  const auto gcd = to_json(protocol_named("gcd"));
+  EXPECT_EQ(gcd["kinetic"]["buggy_acceleration"], true);
+  EXPECT_DOUBLE_EQ(gcd["kinetic"]["frame_time"].get<double>(), 1.0 / 30.0);
+  EXPECT_EQ(gcd["group"]["drop_zero_scores"], true);
+  EXPECT_EQ(gcd["tif"]["capsules"].size(), 23u);
+  const auto clean = to_json(protocol_named("clean"));
+  EXPECT_EQ(clean["kinetic"]["buggy_acceleration"], false);
+  EXPECT_EQ(clean["clips"]["chunk_frames"], 150);
+  EXPECT_EQ(to_json(protocol_named("bailando"))["beats"]["mmc"], "bailando");
+}
+
+TEST(Evaluate, ReportsEveryMetricUnderEachProtocol) {
+  const auto generated = clips(3, 10), reference = clips(4, 20);
+  for (const auto& name : protocol_names()) {
+    const auto report = evaluate(generated, reference, protocol_named(name));
+    EXPECT_EQ(report["protocol"]["name"], name);
+    const auto& m = report["metrics"];
+    for (const char* family : {"kinetic", "geometric", "gmr"}) {
+      EXPECT_TRUE(std::isfinite(m[family]["fid"].get<double>())) << name << " " << family;
+      EXPECT_GT(m[family]["div"].get<double>(), 0.0) << name << " " << family;
+    }
+    for (const char* key :
+         {"mmc", "beat_align_fact", "beat_align_bailando", "gmc", "gmc_codancers", "pfc", "freezing_rate"})
+      EXPECT_TRUE(m[key].is_number()) << name << " " << key;
+    EXPECT_TRUE(m["tif"]["unordered_pairs_per_frame"].is_number());
+    EXPECT_NEAR(m["formation_fidelity"]["mean_distance"].get<double>(), 0.0, 1e-12) << "roots follow the request";
+    EXPECT_NEAR(m["root_spacing"]["minimum_distance"].get<double>(), 1.5, 0.3);
+    EXPECT_EQ(m["kinetic"]["generated_samples"], 9) << "3 clips x 3 dancers, one window each";
+  }
+}
+
+TEST(Evaluate, GeneratedEqualToReferenceScoresZeroDistance) {
+  const auto set = clips(3, 30);
+  const auto m = evaluate(set, set, protocol_named("clean"))["metrics"];
+  EXPECT_NEAR(m["kinetic"]["fid"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(m["gmr"]["fid"].get<double>(), 0.0, 1e-6);
+}
+
+TEST(Evaluate, CleanProtocolCutsWindowsAndBadInputIsRejected) {
+  auto longer = clips(2, 40);
+  for (auto& c : longer) c.joints = torch::cat({c.joints, c.joints}, 1);  // 320 frames
+  for (auto& c : longer) c.requested_trajectory = torch::Tensor();
+  const auto report = evaluate(longer, longer, protocol_named("clean"));
+  EXPECT_EQ(report["counts"]["generated_chunks"], 4);  // 2 windows of 150 per clip
+  EXPECT_TRUE(report["metrics"]["formation_fidelity"]["mean_distance"].is_null());
+  EXPECT_THROW(evaluate(clips(1, 1), longer, protocol_named("gcd")), Error);
+  auto broken = clips(2, 50);
+  broken[1].joints = broken[1].joints.slice(2, 0, 22);
+  EXPECT_THROW(evaluate(broken, longer, protocol_named("gcd")), Error);
+}
+
+}  // namespace
+}  // namespace troupe::eval
