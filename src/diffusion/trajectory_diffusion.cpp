@@ -35,13 +35,18 @@ MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const
   return motion_losses(predicted, x0, normalizer_, config);
 }
 
-torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const torch::Tensor& music, int64_t t,
-                                             double weight) {
-  const int64_t B = x_t.size(0);
-  const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(x_t.device());
+tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(const torch::Tensor& music) {
+  const int64_t B = music.size(0);
+  const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(music.device());
   const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
+  return denoiser_->encode_music(torch::cat({music, music}), keep);
+}
+
+torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music,
+                                             int64_t t, double weight) {
+  const int64_t B = x_t.size(0);
   const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
-  const auto both = denoiser_(torch::cat({x_t, x_t}), torch::cat({music, music}), times, keep);
+  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}), guidance_music, times);
   const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
   return unconditional + weight * (conditional - unconditional);
 }
@@ -51,7 +56,10 @@ torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torc
   torch::NoGradGuard no_grad;
   const auto shape = std::vector<int64_t>{trajectory.size(0), trajectory.size(1), trajectory.size(2),
                                           denoiser_->config().frame_dim};
-  const auto predict = [&](const torch::Tensor& x_t, int64_t t) { return guided_x0(x_t, music, t, guidance_weight); };
+  const auto guidance_music = encode_for_guidance(music);  // the same for every step
+  const auto predict = [&](const torch::Tensor& x_t, int64_t t) {
+    return guided_x0(x_t, guidance_music, t, guidance_weight);
+  };
   // The trajectory is the condition: written into x_T and back after every step, so the
   // sample's root path is exactly the one asked for.
   const auto constrain = [&](const torch::Tensor& x) { return with_trajectory(x, trajectory); };

@@ -24,8 +24,11 @@ class TrajectoryDiffusion {
   // x0 (B, C, S, 151) normalized, music (B, S, F).
   MotionLosses training_losses(const torch::Tensor& x0, const torch::Tensor& music);
 
+  // Music encoded for guidance: the B samples with music, then the same B without (2B rows).
+  tcdiff::EncodedMusic encode_for_guidance(const torch::Tensor& music);
   // unconditional + w (conditional - unconditional), both branches in one batched forward.
-  torch::Tensor guided_x0(const torch::Tensor& x_t, const torch::Tensor& music, int64_t t, double weight);
+  torch::Tensor guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music, int64_t t,
+                          double weight);
 
   // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
   // normalized) exactly. Uses the global torch generator: seed it for reproducible results.

@@ -1,5 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/npy.h"
+
 #include <array>
 #include <cstdio>
 #include <string>
@@ -88,6 +95,49 @@ TEST(Cli, ModelInfoRejectsAnUnknownConfig) {
   const auto r = run_troupe("model info --config huge");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.output, "unknown model config 'huge'")) << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+std::string golden_wav(const std::string& name) {
+  return std::string(TROUPE_SHARED_DIR) + "/audio_golden_librosa092/" + name + ".wav";
+}
+
+std::string temp_path(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+
+TEST(Cli, FeaturesWritesOneRowPerFrameForTheWholeFile) {
+  // 5 s at 15360 Hz with hop 512: 1 + floor(76800 / 512) = 151 frames of 35 features.
+  const auto out = temp_path("troupe_cli_features.npy");
+  std::filesystem::remove(out);
+  const auto r = run_troupe("features " + golden_wav("mix") + " --set edge35 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = troupe::read_npy(out);
+  EXPECT_EQ(a.shape, (std::vector<size_t>{151, 35}));
+  std::filesystem::remove(out);
+}
+
+TEST(Cli, BeatsOfA120BpmClickTrain) {
+  // librosa 0.9.2 on the same file (the golden manifest): 120 BPM, beats at these 30-fps frames.
+  const auto r = run_troupe("beats --json " + golden_wav("click120"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["tempo_bpm"].get<double>(), 120.0);
+  EXPECT_EQ(j["beat_frames"].get<std::vector<int>>(), (std::vector<int>{8, 23, 38, 53, 68, 83, 98, 113, 128}));
+  EXPECT_NEAR(j["beat_times_s"][0].get<double>(), 8.0 / 30.0, 1e-12);
+}
+
+TEST(Cli, NonAudioInputIsOneErrorLineAndNoOutputFile) {
+  const auto bogus = temp_path("troupe_cli_not_audio.wav");
+  std::ofstream(bogus) << "this is not audio";
+  const auto out = temp_path("troupe_cli_bogus.npy");
+  std::filesystem::remove(out);
+  const auto r = run_troupe("features " + bogus + " --set edge35 --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.output, "troupe: error: " + bogus)) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove(bogus);
 }
 
 }  // namespace

@@ -85,8 +85,9 @@ TEST(TrajectoryDiffusion, GuidanceWeightOneIsTheConditionalBranchAndBatchingChan
   const auto conditional = model(x_t, f.music, t, torch::tensor({true}));
   const auto unconditional = model(x_t, f.music, t, torch::tensor({false}));
   EXPECT_FALSE(torch::allclose(conditional, unconditional)) << "the music must matter";
-  EXPECT_TRUE(torch::allclose(diffusion.guided_x0(x_t, f.music, 40, 1.0), conditional, 1e-5, 1e-5));
-  EXPECT_TRUE(torch::allclose(diffusion.guided_x0(x_t, f.music, 40, 2.0),
+  const auto guidance_music = diffusion.encode_for_guidance(f.music);
+  EXPECT_TRUE(torch::allclose(diffusion.guided_x0(x_t, guidance_music, 40, 1.0), conditional, 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(diffusion.guided_x0(x_t, guidance_music, 40, 2.0),
                               unconditional + 2.0 * (conditional - unconditional), 1e-5, 1e-5));
 }
 

@@ -22,14 +22,24 @@ DenoiserImpl::DenoiserImpl(const TcdiffConfig& config) : config_(config) {
 
 torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
                                     const torch::Tensor& keep_music) {
+  return denoise(x_t, encode_music(music, keep_music), t);
+}
+
+EncodedMusic DenoiserImpl::encode_music(const torch::Tensor& music, const torch::Tensor& keep_music) {
+  TORCH_CHECK(music.dim() == 3 && music.size(2) == config_.music_dim && keep_music.size(0) == music.size(0),
+              "denoiser: expected music (B, S, ", config_.music_dim, ") and keep (B,), got ", music.sizes(), " and ",
+              keep_music.sizes());
+  return music_encoder_(music, keep_music);
+}
+
+torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t) {
   const int64_t B = x_t.size(0), C = x_t.size(1), S = x_t.size(2), d = config_.latent_dim;
   if (C < 1 || C > config_.max_dancers)
     throw Error("the motion model serves 1 to " + std::to_string(config_.max_dancers) + " dancers, got " +
                 std::to_string(C));
-  TORCH_CHECK(x_t.size(3) == config_.frame_dim && music.size(0) == B && music.size(1) == S &&
-                  music.size(2) == config_.music_dim,
-              "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") and music (B, S, ", config_.music_dim,
-              "), got ", x_t.sizes(), " and ", music.sizes());
+  TORCH_CHECK(x_t.size(3) == config_.frame_dim && music.tokens.size(0) == B && music.tokens.size(1) == S,
+              "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") matching music tokens (B, S, d), got ",
+              x_t.sizes(), " and ", music.tokens.sizes());
 
   // Individual agents -> group agent -> + who is who.
   auto tokens = input_projection_(x_t);  // (B, C, S, d)
@@ -37,14 +47,13 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
   tokens = tokens + dancer_identity_(torch::arange(C, x_t.device())).view({1, C, 1, d});
 
   // Conditions: the music and the diffusion time; memory = [music tokens ; 2 time tokens].
-  const auto music_encoded = music_encoder_(music, keep_music);
   const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d));
-  const auto time_vector = to_time_vector_(time_hidden) + music_encoded.pooled;  // (B, d), drives FiLM
+  const auto time_vector = to_time_vector_(time_hidden) + music.pooled;  // (B, d), drives FiLM
   const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
-  const auto memory = memory_norm_(torch::cat({music_encoded.tokens, time_tokens}, 1));  // (B, S + 2, d)
+  const auto memory = memory_norm_(torch::cat({music.tokens, time_tokens}, 1));  // (B, S + 2, d)
 
   const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});
-  return transformer_(tokens, memory, time_vector, music_encoded.tokens, trajectory);
+  return transformer_(tokens, memory, time_vector, music.tokens, trajectory);
 }
 
 namespace {

@@ -22,6 +22,10 @@ class DenoiserImpl : public torch::nn::Module {
   // -> x0 prediction (B, C, S, 151)
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
                         const torch::Tensor& keep_music);
+  // The same in two halves, so a sampler encodes the music once for all its steps:
+  // music (B, S, F), keep (B,) -> tokens; then x_t, t and those tokens -> x0.
+  EncodedMusic encode_music(const torch::Tensor& music, const torch::Tensor& keep_music);
+  torch::Tensor denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t);
 
   const TcdiffConfig& config() const { return config_; }
   // Parameter counts of the paper's parts (input/output, fusion, music, time, transformer, ...).
