@@ -18,3 +18,6 @@ troupe_add_bench(bench_eval SOURCES bench_eval.cpp LIBS troupe_eval)
 troupe_use_torch(bench_eval)
 
 troupe_add_bench(bench_audio SOURCES bench_audio.cpp LIBS troupe_audio)
+
+troupe_add_bench(bench_tcdiff SOURCES bench_tcdiff.cpp LIBS troupe_diffusion)
+troupe_use_torch(bench_tcdiff)
