@@ -67,14 +67,14 @@ BENCHMARK(BM_TifCapsules)->Unit(benchmark::kMillisecond);
 
 void BM_Gmc(benchmark::State& state) {
   run_per_clip(state, [](const torch::Tensor& j) {
-    return eval::group_motion_correlation(eval::zup_to_yup_points(j), 1.0 / 30.0);
+    return eval::group_motion_correlation(motion::zup_to_yup_points(j), 1.0 / 30.0);
   });
 }
 BENCHMARK(BM_Gmc)->Unit(benchmark::kMillisecond);
 
 void BM_KineticAndGeometricFeatures(benchmark::State& state) {
   run_per_clip(state, [](const torch::Tensor& j) {
-    const auto yup = eval::zup_to_yup_points(j);
+    const auto yup = motion::zup_to_yup_points(j);
     return eval::kinetic_features(yup, {}).sum() + eval::geometric_features(yup).sum();
   });
 }

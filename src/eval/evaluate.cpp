@@ -74,7 +74,7 @@ json mean_of_clip_scores(std::vector<double> scores, bool drop_zero) {
 }
 
 torch::Tensor single_dancer_yup(const Chunk& c, const Protocol& p) {
-  auto yup = zup_to_yup_points(c.joints);
+  auto yup = motion::zup_to_yup_points(c.joints);
   if (p.zero_root_at_first_frame) yup = yup - yup.index({Slice(), Slice(0, 1), Slice(0, 1)});
   return yup;
 }
@@ -106,7 +106,7 @@ json feature_metrics(const std::vector<Chunk>& generated, const std::vector<Chun
                      const std::vector<torch::Tensor>& reference_kinetic, const Protocol& p) {
   const auto geometric = [&](const Chunk& c) { return geometric_features(single_dancer_yup(c, p)); };
   const auto group = [&](const Chunk& c) {
-    return group_kinetic_features(zup_to_yup_points(c.joints), p.group_frame_time).unsqueeze(0);
+    return group_kinetic_features(motion::zup_to_yup_points(c.joints), p.group_frame_time).unsqueeze(0);
   };
   const auto compare = [&](const std::vector<torch::Tensor>& g, const std::vector<torch::Tensor>& r) {
     return comparison_json(compare_feature_sets(torch::cat(g), torch::cat(r), p.std_epsilon));
@@ -143,7 +143,7 @@ json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vect
   for (size_t i = 0; i < chunks.size(); ++i) {
     const auto& c = chunks[i];
     if (c.joints.size(0) < 2) continue;
-    gmc.push_back(group_motion_correlation(zup_to_yup_points(c.joints), p.group_frame_time));
+    gmc.push_back(group_motion_correlation(motion::zup_to_yup_points(c.joints), p.group_frame_time));
     gmc_codancers.push_back(group_motion_correlation_codancers(dancer_kinetic[i], reference_kinetic));
     const auto tif = trajectory_intersection_frequency(c.joints);
     tif_a.push_back(tif.ordered_pairs_per_frame);

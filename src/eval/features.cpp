@@ -11,10 +11,6 @@ namespace F = torch::nn::functional;
 using torch::indexing::Ellipsis;
 using torch::indexing::Slice;
 
-torch::Tensor zup_to_yup_points(const torch::Tensor& zup) {
-  return torch::stack({zup.select(-1, 0), zup.select(-1, 2), -zup.select(-1, 1)}, -1);
-}
-
 namespace {
 
 void require_frames(const torch::Tensor& joints, int64_t minimum, const char* what) {

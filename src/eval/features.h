@@ -1,13 +1,12 @@
 #pragma once
 // The AIST++ motion features that FID, Div, GMR and GMC are built from (metrics.md §2.1, §2.2).
 // Every function takes joint positions (..., T, J, 3) in metres, Y-UP, because the features are
-// defined Y-up; convert Troupe's Z-up joints with zup_to_yup_points first.
+// defined Y-up; convert Troupe's Z-up joints with motion::zup_to_yup_points (motion/up_axis.h) first.
 #include <torch/torch.h>
 
-namespace troupe::eval {
+#include "motion/up_axis.h"
 
-// The inverse of motion/up_axis.h's map: (x, y, z)_zup -> (x, z, -y)_yup (metrics.md §1).
-torch::Tensor zup_to_yup_points(const torch::Tensor& zup);
+namespace troupe::eval {
 
 struct KineticOptions {
   double frame_time = 1.0 / 30.0;   // Δt: 1/30 in GCD, 1/60 in AIST++/Bailando (§2.1)

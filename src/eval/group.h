@@ -1,6 +1,6 @@
 #pragma once
 // The group metrics as aioz-ai/GCD's eval code computes them (metrics.md §4.1, §4.2). Groups are
-// joint positions (C dancers, T, J, 3), Y-UP metres (zup_to_yup_points).
+// joint positions (C dancers, T, J, 3), Y-UP metres (motion::zup_to_yup_points).
 #include <torch/torch.h>
 
 #include <utility>

@@ -8,27 +8,27 @@ using torch::indexing::Slice;
 
 namespace {
 
-// Rotation about X by `degrees` (+90: Y-up -> Z-up), as a (3, 3) matrix.
-torch::Tensor rotation_about_x(double degrees, const torch::TensorOptions& options) {
-  const double r = degrees * M_PI / 180.0;
-  return torch::tensor({1.0, 0.0, 0.0, 0.0, std::cos(r), -std::sin(r), 0.0, std::sin(r), std::cos(r)}, torch::kFloat64)
-      .reshape({3, 3})
-      .to(options);
+// +90 degrees about X (Y-up -> Z-up), written with exact 0/1 entries so points map exactly.
+torch::Tensor yup_to_zup_matrix(const torch::TensorOptions& options) {
+  return torch::tensor({1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0}, torch::kFloat64).reshape({3, 3}).to(options);
 }
 
-SmplMotion rotate_about_x(const SmplMotion& m, double degrees) {
-  const auto R = rotation_about_x(degrees, m.poses.options());
+SmplMotion rotate(const SmplMotion& m, const torch::Tensor& R) {
   const auto root_orientation = axis_angle_to_matrix(m.poses.index({Ellipsis, 0, Slice()}));
-  const auto rotated_root = matrix_to_axis_angle(torch::matmul(R, root_orientation));
   auto poses = m.poses.clone();
-  poses.index_put_({Ellipsis, 0, Slice()}, rotated_root);
-  const auto trans = torch::matmul(m.trans, R.to(m.trans.options()).t());
-  return {poses, trans};
+  poses.index_put_({Ellipsis, 0, Slice()}, matrix_to_axis_angle(torch::matmul(R, root_orientation)));
+  return {poses, torch::matmul(m.trans, R.to(m.trans.options()).t())};
 }
 
 }  // namespace
 
-SmplMotion yup_to_zup(const SmplMotion& yup) { return rotate_about_x(yup, 90.0); }
-SmplMotion zup_to_yup(const SmplMotion& zup) { return rotate_about_x(zup, -90.0); }
+SmplMotion yup_to_zup(const SmplMotion& yup) { return rotate(yup, yup_to_zup_matrix(yup.poses.options())); }
+SmplMotion zup_to_yup(const SmplMotion& zup) { return rotate(zup, yup_to_zup_matrix(zup.poses.options()).t()); }
+
+torch::Tensor yup_to_zup_points(const torch::Tensor& yup) {
+  return torch::matmul(yup, yup_to_zup_matrix(yup.options()).t());
+}
+
+torch::Tensor zup_to_yup_points(const torch::Tensor& zup) { return torch::matmul(zup, yup_to_zup_matrix(zup.options())); }
 
 }  // namespace troupe::motion

@@ -10,4 +10,9 @@ namespace troupe::motion {
 SmplMotion yup_to_zup(const SmplMotion& yup);
 SmplMotion zup_to_yup(const SmplMotion& zup);
 
+// The same change for bare points (..., 3), e.g. FK joint positions: (x, y, z) -> (x, -z, y)
+// and back.
+torch::Tensor yup_to_zup_points(const torch::Tensor& yup);
+torch::Tensor zup_to_yup_points(const torch::Tensor& zup);
+
 }  // namespace troupe::motion

@@ -104,14 +104,6 @@ TEST(KineticFeatures, ThreeFramesLeaveOneAccelerationTerm) {
   EXPECT_THROW(kinetic_features(joints.slice(0, 0, 1), {}), Error);
 }
 
-TEST(ZupToYupPoints, InvertTheProjectsUpAxisChange) {
-  const auto zup = torch::tensor({1.0, -2.0, 0.9}, torch::kFloat64).reshape({1, 1, 3});
-  const auto yup = zup_to_yup_points(zup);
-  EXPECT_DOUBLE_EQ(yup[0][0][0].item<double>(), 1.0);
-  EXPECT_DOUBLE_EQ(yup[0][0][1].item<double>(), 0.9);
-  EXPECT_DOUBLE_EQ(yup[0][0][2].item<double>(), 2.0);
-}
-
 // Manual-feature indices (0-based) of §2.2's velocity predicates.
 const std::vector<int> kFastFeatures = {12, 13, 21, 22, 31};
 
@@ -122,8 +114,8 @@ TEST(GeometricFeatures, StillBodyHasNoVelocityFeaturesAndGlidingTriggersThem) {
   // 0.01 m/frame is above every `fast` threshold (2.5 hl·τ = 5.4 mm/frame, 2.3 hl·τ = 4.9 mm).
   gliding_root.select(1, 0) = 0.01 * torch::arange(T, torch::kFloat64);
   const auto pose = testing::arms_down_pose(T);
-  const auto still = geometric_features(zup_to_yup_points(testing::body_zup(pose, still_root)));
-  const auto gliding = geometric_features(zup_to_yup_points(testing::body_zup(pose, gliding_root)));
+  const auto still = geometric_features(motion::zup_to_yup_points(testing::body_zup(pose, still_root)));
+  const auto gliding = geometric_features(motion::zup_to_yup_points(testing::body_zup(pose, gliding_root)));
   ASSERT_EQ(still.sizes(), (std::vector<int64_t>{32}));
   for (int i : kFastFeatures) {
     EXPECT_EQ(still[i].item<double>(), 0.0) << "feature " << i + 1;
@@ -142,7 +134,7 @@ TEST(GeometricFeatures, WristSwingingBackwardTriggersTheFirstFeatureOnly) {
   // +z), by more than 1.8 hl·τ = 3.9 mm per frame step (τ = 1/120 s is hard-coded). Move it 1 cm.
   const int T = 6;
   const auto root = torch::tensor({0.0, 0.0, 0.95}, torch::kFloat64).repeat({T, 1});
-  auto yup = zup_to_yup_points(testing::body_zup(testing::arms_down_pose(T), root));
+  auto yup = motion::zup_to_yup_points(testing::body_zup(testing::arms_down_pose(T), root));
   auto backward = yup.clone(), forward = yup.clone();
   const auto drift = 0.01 * torch::arange(T, torch::kFloat64);
   backward.select(1, 21).select(1, 2) -= drift;
@@ -157,7 +149,7 @@ TEST(GeometricFeatures, HeightPredicatesOfAStandingBody) {
   // 1.2 hl = 0.31 m above the lowest joint; hanging wrists are about 0.7 m up.
   const int T = 4;
   const auto root = torch::tensor({0.0, 0.0, 0.95}, torch::kFloat64).repeat({T, 1});
-  const auto f = geometric_features(zup_to_yup_points(testing::body_zup(testing::arms_down_pose(T), root)));
+  const auto f = geometric_features(motion::zup_to_yup_points(testing::body_zup(testing::arms_down_pose(T), root)));
   EXPECT_EQ(f[29].item<double>(), 0.0);
   EXPECT_EQ(f[30].item<double>(), 0.0);
   // Features 17/18: an ankle more than 1.2 hl above the lowest joint; standing, neither is.

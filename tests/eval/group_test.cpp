@@ -21,7 +21,7 @@ torch::Tensor duet(bool same_dance, int seed, double amplitude = 0.4) {
     poses[1] = poses[0];
     roots[1] = roots[0] + torch::tensor({1.2, 0.0, 0.0}, torch::kFloat64);
   }
-  return zup_to_yup_points(testing::body_zup(poses, roots));
+  return motion::zup_to_yup_points(testing::body_zup(poses, roots));
 }
 
 TEST(Dtw, PathFollowsDtaidistanceTieRules) {
@@ -52,7 +52,7 @@ torch::Tensor bursts(int seed, bool in_phase) {
 double gmc_of(const torch::Tensor& poses_a, const torch::Tensor& poses_b, int seed) {
   auto roots = testing::standing_roots(2, poses_a.size(0), 1.2, seed);
   roots[1] = roots[0] + torch::tensor({1.2, 0.0, 0.0}, torch::kFloat64);
-  return group_motion_correlation(zup_to_yup_points(testing::body_zup(torch::stack({poses_a, poses_b}), roots)), kDt);
+  return group_motion_correlation(motion::zup_to_yup_points(testing::body_zup(torch::stack({poses_a, poses_b}), roots)), kDt);
 }
 
 TEST(Gmc, IdenticalDancersCorrelateMoreThanUnrelatedOnes) {

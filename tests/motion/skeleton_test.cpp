@@ -87,6 +87,15 @@ TEST(UpAxis, RoundTripRestoresTheMotion) {
   expect_close(yup_to_zup(m).poses.narrow(-2, 1, 23), m.poses.narrow(-2, 1, 23), 0.0);
 }
 
+TEST(UpAxis, PointConversionsAreExactInverses) {
+  const auto zup = torch::tensor({1.0, -2.0, 0.9}, torch::kFloat64).reshape({1, 1, 3});
+  const auto yup = zup_to_yup_points(zup);
+  EXPECT_DOUBLE_EQ(yup[0][0][0].item<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(yup[0][0][1].item<double>(), 0.9);
+  EXPECT_DOUBLE_EQ(yup[0][0][2].item<double>(), 2.0);
+  EXPECT_TRUE(torch::equal(yup_to_zup_points(yup), zup));
+}
+
 TEST(Contacts, StillFeetTouchMovingFeetDoNot) {
   // Frames 0-4 still, then the whole body slides 2 cm per frame.
   const auto rest = forward_kinematics_axis_angle(smpl_skeleton(), torch::zeros({24, 3}, torch::kFloat64),
