@@ -16,13 +16,9 @@ struct MotionLosses {
   torch::Tensor total;
 };
 
-// Joints relative to their own root, (FK(d) - FK(p)) of Eq. 9, for (..., S, 151) normalized
-// frames; FK runs in metres (the normalizer's affine inverse), so the loss has a real scale.
-torch::Tensor root_relative_joints(const torch::Tensor& frames, const motion::Normalizer& normalizer);
-
-// Foot-joint speed (..., S, 4, 3) of the predicted motion, zero where its own contact channel
-// (normalized) is below 0.95 and at the last frame (EDGE's foot loss).
-torch::Tensor contact_foot_velocity(const torch::Tensor& frames, const motion::Normalizer& normalizer);
+// Joint positions (..., S, 24, 3) in metres of (..., S, 151) normalized frames: FK after the
+// normalizer's affine inverse (unclipped, so out-of-range predictions keep their gradient).
+torch::Tensor joints_in_metres(const torch::Tensor& frames, const motion::Normalizer& normalizer);
 
 MotionLosses motion_losses(const torch::Tensor& predicted, const torch::Tensor& target,
                            const motion::Normalizer& normalizer, const tcdiff::TcdiffConfig& config);

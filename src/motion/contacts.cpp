@@ -3,18 +3,17 @@
 #include "motion/skeleton.h"
 
 namespace troupe::motion {
-using torch::indexing::Ellipsis;
-using torch::indexing::Slice;
+
+torch::Tensor foot_velocities(const torch::Tensor& joints) {
+  const auto index = torch::tensor({kFootJoints[0], kFootJoints[1], kFootJoints[2], kFootJoints[3]},
+                                   torch::TensorOptions().dtype(torch::kLong).device(joints.device()));
+  const auto feet = joints.index_select(-2, index);
+  const int64_t time_dim = feet.dim() - 3;
+  return torch::cat({torch::diff(feet, 1, time_dim), torch::zeros_like(feet.narrow(time_dim, 0, 1))}, time_dim);
+}
 
 torch::Tensor foot_contacts(const torch::Tensor& joints) {
-  const auto feet = joints.index_select(-2, torch::tensor({kFootJoints[0], kFootJoints[1], kFootJoints[2],
-                                                           kFootJoints[3]}, torch::kLong).to(joints.device()));
-  const int64_t time_dim = feet.dim() - 3;
-  auto speed = (feet.narrow(time_dim, 1, feet.size(time_dim) - 1) - feet.narrow(time_dim, 0, feet.size(time_dim) - 1))
-                   .norm(2, -1);
-  auto last = torch::zeros_like(speed.narrow(time_dim, 0, 1));
-  speed = torch::cat({speed, last}, time_dim);
-  return (speed < kContactSpeedThreshold).to(joints.scalar_type());
+  return (foot_velocities(joints).norm(2, -1) < kContactSpeedThreshold).to(joints.scalar_type());
 }
 
 }  // namespace troupe::motion

@@ -7,6 +7,10 @@ namespace troupe::motion {
 // the official code's threshold.
 constexpr double kContactSpeedThreshold = 0.01;
 
+// Frame-to-frame displacement (..., T, 4, 3) of the joints kFootJoints from joint positions
+// (..., T, 24, 3): p[t+1] - p[t], and zero at the last frame.
+torch::Tensor foot_velocities(const torch::Tensor& joints);
+
 // Contacts (..., T, 4) as 0/1 for the joints kFootJoints from joint positions (..., T, 24, 3) in
 // metres. Speed at frame t is |p[t+1] - p[t]|; the last frame counts as still (official rule).
 torch::Tensor foot_contacts(const torch::Tensor& joints);

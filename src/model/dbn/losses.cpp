@@ -9,7 +9,7 @@ namespace {
 
 // Frame-to-frame displacement along time: (B, C, T, 2) -> (B, C, T-1, 2).
 torch::Tensor displacement(const torch::Tensor& x) {
-  return x.narrow(2, 1, x.size(2) - 1) - x.narrow(2, 0, x.size(2) - 1);
+  return torch::diff(x, 1, 2);
 }
 
 }  // namespace

@@ -40,9 +40,7 @@ torch::Tensor FootworkAdaptorImpl::forward(const torch::Tensor& raw, const torch
                                            const torch::Tensor& music, const torch::Tensor& trajectory) {
   const int64_t C = raw.size(1), S = raw.size(2);
   // v_t = p_t - p_{t-1} per dancer, v_0 = 0: the footwork each dancer's path asks for.
-  const auto displacement = torch::cat(
-      {torch::zeros_like(trajectory.narrow(2, 0, 1)), trajectory.narrow(2, 1, S - 1) - trajectory.narrow(2, 0, S - 1)},
-      2);
+  const auto displacement = torch::cat({torch::zeros_like(trajectory.narrow(2, 0, 1)), torch::diff(trajectory, 1, 2)}, 2);
   const auto context = to_context_(torch::cat({time.unsqueeze(1).unsqueeze(1).expand({-1, C, S, -1}),
                                                music.unsqueeze(1).expand({-1, C, -1, -1}),
                                                displacement_embedding_(displacement)},
