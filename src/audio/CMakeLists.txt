@@ -6,6 +6,6 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
 add_library(troupe_audio STATIC
   beat.cpp chroma.cpp cqt.cpp decode.cpp features.cpp fft.cpp hpss.cpp mel.cpp mfcc.cpp
-  onset.cpp resample.cpp slice.cpp stft.cpp tempogram.cpp tuning.cpp window.cpp)
+  onset.cpp resample.cpp slice.cpp stft.cpp tempogram.cpp tuning.cpp wav_write.cpp window.cpp)
 target_link_libraries(troupe_audio PUBLIC troupe_core PRIVATE PkgConfig::SNDFILE PkgConfig::FFTW3)
 troupe_warnings(troupe_audio)

@@ -23,15 +23,35 @@ Audio quantised_copy(const Audio& audio, size_t begin, size_t count) {
 }
 }  // namespace
 
-std::vector<Audio> slice_windows(const Audio& audio, double stride_seconds) {
+namespace {
+struct SliceGrid {
+  size_t window, stride;
+};
+SliceGrid slice_grid(const Audio& audio, double window_seconds, double stride_seconds) {
   // Python's int() truncates, as the reference scripts do.
-  const auto window = static_cast<size_t>(kSliceSeconds * audio.sample_rate);
-  const auto stride = static_cast<size_t>(stride_seconds * audio.sample_rate);
-  if (stride == 0) throw Error("slice stride must be at least one sample");
+  const SliceGrid grid{static_cast<size_t>(window_seconds * audio.sample_rate),
+                       static_cast<size_t>(stride_seconds * audio.sample_rate)};
+  if (grid.window == 0 || grid.stride == 0) throw Error("slice window and stride must be at least one sample");
+  return grid;
+}
+}  // namespace
+
+size_t slice_count(const Audio& audio, double window_seconds, double stride_seconds) {
+  const SliceGrid grid = slice_grid(audio, window_seconds, stride_seconds);
+  if (audio.samples.size() < grid.window) return 0;
+  return (audio.samples.size() - grid.window) / grid.stride + 1;
+}
+
+Audio slice_window(const Audio& audio, size_t index, double window_seconds, double stride_seconds) {
+  if (index >= slice_count(audio, window_seconds, stride_seconds)) throw Error("slice index past the last window");
+  const SliceGrid grid = slice_grid(audio, window_seconds, stride_seconds);
+  return quantised_copy(audio, index * grid.stride, grid.window);
+}
+
+std::vector<Audio> slice_windows(const Audio& audio, double window_seconds, double stride_seconds) {
   std::vector<Audio> slices;
-  for (size_t start = 0; start + window <= audio.samples.size(); start += stride) {
-    slices.push_back(quantised_copy(audio, start, window));
-  }
+  const size_t count = slice_count(audio, window_seconds, stride_seconds);
+  for (size_t i = 0; i < count; ++i) slices.push_back(slice_window(audio, i, window_seconds, stride_seconds));
   return slices;
 }
 

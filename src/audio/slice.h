@@ -16,8 +16,14 @@ constexpr double kSliceSeconds = 5.0;
 // floor(x·32768), clipped to [-32768, 32767], then divided by 32768.
 float pcm16_round_trip(float x);
 
-// Windows of kSliceSeconds every stride_seconds; empty if the audio is shorter than one window.
-std::vector<Audio> slice_windows(const Audio& audio, double stride_seconds);
+// Slicing by seconds: a window is int(window_seconds·sr) samples, windows start every
+// int(stride_seconds·sr) samples, and only whole windows count (none if the audio is shorter).
+// Throws Error for a window or stride under one sample.
+size_t slice_count(const Audio& audio, double window_seconds, double stride_seconds);
+// Window `index` (< slice_count), PCM16-quantised.
+Audio slice_window(const Audio& audio, size_t index, double window_seconds, double stride_seconds);
+// Every window, as the reference scripts write them (kSliceSeconds windows there).
+std::vector<Audio> slice_windows(const Audio& audio, double window_seconds, double stride_seconds);
 Audio whole_file_slice(const Audio& audio);
 
 }  // namespace troupe::audio

@@ -1,8 +1,8 @@
 # build/troupe: git-style subcommands, one file each under commands/.
-add_executable(troupe main.cpp commands/inspect.cpp commands/skeleton.cpp commands/features.cpp
+add_executable(troupe main.cpp progress.cpp commands/inspect.cpp commands/data.cpp commands/synth.cpp commands/skeleton.cpp commands/features.cpp
   commands/beats.cpp commands/model.cpp)
 target_compile_definitions(troupe PRIVATE TROUPE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(troupe PRIVATE troupe_motion troupe_audio troupe_tcdiff CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(troupe PRIVATE troupe_motion troupe_audio troupe_dataset troupe_synth troupe_tcdiff CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 troupe_use_torch(troupe)
 troupe_link_allocator(troupe)
 troupe_warnings(troupe)

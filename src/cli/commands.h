@@ -15,5 +15,7 @@ void add_skeleton_command(CLI::App& app, const GlobalOptions& global);
 void add_features_command(CLI::App& app, const GlobalOptions& global);
 void add_beats_command(CLI::App& app, const GlobalOptions& global);
 void add_model_command(CLI::App& app, const GlobalOptions& global);
+void add_data_command(CLI::App& app, const GlobalOptions& global);
+void add_synth_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace troupe::cli

@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   troupe::cli::add_skeleton_command(app, global);
   troupe::cli::add_features_command(app, global);
   troupe::cli::add_beats_command(app, global);
+  troupe::cli::add_synth_command(app, global);
+  troupe::cli::add_data_command(app, global);
   troupe::cli::add_model_command(app, global);
 
   app.parse_complete_callback([&] {

@@ -124,13 +124,16 @@ TEST(Slice, WindowsAreWholeFiveSecondSpansAtTheStride) {
   a.sample_rate = 1000;
   a.samples.resize(12345);
   for (size_t i = 0; i < a.samples.size(); ++i) a.samples[i] = static_cast<float>(i % 100) / 128.0f;
-  const std::vector<Audio> s = slice_windows(a, 2.5);
+  const std::vector<Audio> s = slice_windows(a, kSliceSeconds, 2.5);
   ASSERT_EQ(s.size(), 3u);  // starts 0, 2500, 5000; 7500 + 5000 > 12345
   EXPECT_EQ(s[2].samples.size(), 5000u);
   EXPECT_EQ(s[2].samples[0], a.samples[5000]);
-  EXPECT_EQ(slice_windows(a, 0.5).size(), 15u);  // starts 0 ... 7000
+  EXPECT_EQ(slice_windows(a, kSliceSeconds, 0.5).size(), 15u);  // starts 0 ... 7000
+  EXPECT_EQ(slice_count(a, 4.0, 0.5), 17u);  // the paper's 4-s (120-frame) windows: starts 0 ... 8000
+  EXPECT_EQ(slice_window(a, 16, 4.0, 0.5).samples[0], a.samples[8000]);
   a.samples.resize(4999);
-  EXPECT_TRUE(slice_windows(a, 0.5).empty());
+  EXPECT_TRUE(slice_windows(a, kSliceSeconds, 0.5).empty());
+  EXPECT_THROW(slice_count(a, 5.0, 0.0001), Error);
 }
 
 TEST(DecodeFormats, LosslessContainersGiveIdenticalFeatures) {

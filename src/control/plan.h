@@ -1,0 +1,33 @@
+#pragma once
+// Formation plans: the JSON a user hands to `troupe generate --formation PLAN.json`, resolved
+// against the song's beats into planner keyframes and swaps. The format is documented in
+// docs/formation_plans.md.
+#include <string>
+#include <vector>
+
+#include "control/path_planner.h"
+
+namespace troupe::control {
+
+// The song's beats, for plans that place keyframes and swaps on bars and beats.
+struct BeatGrid {
+  std::vector<double> beat_times;  // seconds, increasing
+  int beats_per_bar = 4;
+  double duration = 0;  // seconds; nothing may be planned after it
+};
+
+struct FormationPlan {
+  std::vector<Keyframe> keyframes;
+  std::vector<SwapEvent> swaps;
+  PlannerOptions options;  // min_distance and max_speed from the plan, the rest default
+};
+
+// Parses and resolves a plan for `dancers` dancers. Errors are troupe::Error messages that start
+// with source_name and name the keyframe or swap at fault.
+FormationPlan parse_plan(const std::string& json_text, const std::string& source_name, int dancers,
+                         const BeatGrid& grid);
+
+// parse_plan on the contents of a file, with its path as the source name.
+FormationPlan load_plan(const std::string& path, int dancers, const BeatGrid& grid);
+
+}  // namespace troupe::control

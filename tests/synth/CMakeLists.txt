@@ -1,0 +1,3 @@
+add_subdirectory(music)
+add_subdirectory(dance)
+add_subdirectory(dataset)
