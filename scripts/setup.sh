@@ -10,8 +10,13 @@ packages=(
   libsndfile1-dev libfftw3-dev
   libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libtinygltf-dev assimp-utils
   python3 python3-numpy python3-scipy
+  libpng-dev chromium
 )
+# The viewer bundles three.js with npm at build time. A Node.js from elsewhere (e.g. NodeSource,
+# whose nodejs package carries npm and conflicts with Debian's) is fine.
+command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

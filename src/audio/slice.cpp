@@ -48,6 +48,11 @@ Audio slice_window(const Audio& audio, size_t index, double window_seconds, doub
   return quantised_copy(audio, index * grid.stride, grid.window);
 }
 
+Audio slice_samples(const Audio& audio, size_t first, size_t count) {
+  if (first + count > audio.samples.size()) throw Error("audio slice past the end of the song");
+  return quantised_copy(audio, first, count);
+}
+
 std::vector<Audio> slice_windows(const Audio& audio, double window_seconds, double stride_seconds) {
   std::vector<Audio> slices;
   const size_t count = slice_count(audio, window_seconds, stride_seconds);

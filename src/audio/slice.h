@@ -22,6 +22,9 @@ float pcm16_round_trip(float x);
 size_t slice_count(const Audio& audio, double window_seconds, double stride_seconds);
 // Window `index` (< slice_count), PCM16-quantised.
 Audio slice_window(const Audio& audio, size_t index, double window_seconds, double stride_seconds);
+// `count` samples from `first`, PCM16-quantised as a window is (within the audio; throws Error
+// otherwise): generation's windows, which start wherever the motion needs them.
+Audio slice_samples(const Audio& audio, size_t first, size_t count);
 // Every window, as the reference scripts write them (kSliceSeconds windows there).
 std::vector<Audio> slice_windows(const Audio& audio, double window_seconds, double stride_seconds);
 Audio whole_file_slice(const Audio& audio);

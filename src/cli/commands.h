@@ -10,12 +10,17 @@ struct GlobalOptions {
   bool quiet = false;
 };
 
-void add_inspect_command(CLI::App& app, const GlobalOptions& global);
-void add_skeleton_command(CLI::App& app, const GlobalOptions& global);
+void add_demo_command(CLI::App& app, const GlobalOptions& global);
+void add_generate_command(CLI::App& app, const GlobalOptions& global);
+void add_synth_command(CLI::App& app, const GlobalOptions& global);
+void add_data_command(CLI::App& app, const GlobalOptions& global);
+void add_train_command(CLI::App& app, const GlobalOptions& global);
+void add_export_command(CLI::App& app, const GlobalOptions& global);
+void add_view_command(CLI::App& app, const GlobalOptions& global);
 void add_features_command(CLI::App& app, const GlobalOptions& global);
 void add_beats_command(CLI::App& app, const GlobalOptions& global);
 void add_model_command(CLI::App& app, const GlobalOptions& global);
-void add_data_command(CLI::App& app, const GlobalOptions& global);
-void add_synth_command(CLI::App& app, const GlobalOptions& global);
+void add_inspect_command(CLI::App& app, const GlobalOptions& global);
+void add_skeleton_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace troupe::cli

@@ -38,13 +38,19 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "Only print warnings and errors");
   app.add_option("--threads", threads, "Compute threads (default: all cores)")->check(CLI::NonNegativeNumber);
 
-  troupe::cli::add_inspect_command(app, global);
-  troupe::cli::add_skeleton_command(app, global);
-  troupe::cli::add_features_command(app, global);
-  troupe::cli::add_beats_command(app, global);
+  // In the order `troupe --help` lists them: the product first, then data and training, then tools.
+  troupe::cli::add_demo_command(app, global);
+  troupe::cli::add_generate_command(app, global);
   troupe::cli::add_synth_command(app, global);
   troupe::cli::add_data_command(app, global);
+  troupe::cli::add_train_command(app, global);
+  troupe::cli::add_export_command(app, global);
+  troupe::cli::add_view_command(app, global);
+  troupe::cli::add_features_command(app, global);
+  troupe::cli::add_beats_command(app, global);
   troupe::cli::add_model_command(app, global);
+  troupe::cli::add_inspect_command(app, global);
+  troupe::cli::add_skeleton_command(app, global);
 
   app.parse_complete_callback([&] {
     configure_logging(global.quiet);

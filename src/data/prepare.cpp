@@ -31,6 +31,17 @@ std::vector<int64_t> window_starts(int64_t motion_frames, size_t audio_windows, 
   return starts;
 }
 
+std::vector<float> window_music_features(const audio::Audio& slice, const CacheOptions& options,
+                                         const std::string& source) {
+  audio::Matrix features = audio::slice_features(slice, options.features);
+  if (options.features == audio::FeatureSet::kBailando438) features = audio::pack_pairs(features);
+  if (static_cast<int64_t>(features.rows) < options.window) {
+    throw Error(source + ": a window's music gives " + std::to_string(features.rows) + " feature frames, fewer than " +
+                std::to_string(options.window));
+  }
+  return {features.data.begin(), features.data.begin() + static_cast<std::ptrdiff_t>(options.window * features.cols)};
+}
+
 namespace {
 
 double window_seconds(const CacheOptions& o) { return static_cast<double>(o.window) / kAiozFps; }
@@ -73,19 +84,6 @@ std::vector<float> to_floats(const torch::Tensor& tensor) {
   return {data, data + contiguous.numel()};
 }
 
-// The window's features as the model sees them: L rows (edge35 rows, or bailando438 pairs).
-void append_window_music(const audio::Audio& slice, const CacheOptions& options, const std::string& name,
-                         std::vector<float>& out) {
-  audio::Matrix features = audio::slice_features(slice, options.features);
-  if (options.features == audio::FeatureSet::kBailando438) features = audio::pack_pairs(features);
-  if (static_cast<int64_t>(features.rows) < options.window) {
-    throw Error(name + ": a window's music gives " + std::to_string(features.rows) + " feature frames, fewer than " +
-                std::to_string(options.window));
-  }
-  out.insert(out.end(), features.data.begin(),
-             features.data.begin() + static_cast<std::ptrdiff_t>(options.window * features.cols));
-}
-
 void check_lengths(const audio::Audio& music, int64_t frames, const SequenceFiles& files) {
   const double music_seconds = static_cast<double>(music.samples.size()) / music.sample_rate;
   const double motion_seconds = static_cast<double>(frames) / kAiozFps;
@@ -110,8 +108,9 @@ SequencePart make_part(const GroupSequence& sequence, const SequenceFiles& files
                                 sequence.motion.trans.narrow(1, 0, part.frames)};
   part.motion = to_floats(motion::encode_motion(kept));
   for (size_t k = 0; k < part.starts.size(); ++k) {
-    append_window_music(audio::slice_window(music, k, window_seconds(options), stride_seconds(options)), options,
-                        files.music_path, part.music);
+    const audio::Audio slice = audio::slice_window(music, k, window_seconds(options), stride_seconds(options));
+    const std::vector<float> features = window_music_features(slice, options, files.music_path);
+    part.music.insert(part.music.end(), features.begin(), features.end());
   }
   return part;
 }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "audio/decode.h"
 #include "data/cache.h"
 
 namespace troupe::data {
@@ -27,6 +28,12 @@ constexpr double kMaxMusicMotionMismatchSeconds = 1.0;
 // Start frames of the training windows of a sequence with `motion_frames` frames whose music
 // yields `audio_windows` slices: k·stride for every k below audio_windows whose window fits.
 std::vector<int64_t> window_starts(int64_t motion_frames, size_t audio_windows, const CacheOptions& options);
+
+// The music of one window as training sees it, (window, music_dim) row-major: the features of
+// its PCM16 slice (audio/features.h slice_features), edge35 rows or bailando438 pairs, first L
+// rows. Generation computes its windows' music with this too. Errors name `source`.
+std::vector<float> window_music_features(const audio::Audio& slice, const CacheOptions& options,
+                                         const std::string& source);
 
 struct PrepareOptions {
   CacheOptions cache;

@@ -11,8 +11,10 @@ namespace troupe::diffusion {
 
 // x0 prediction from (x_t, t) where t is one integer time for the whole batch.
 using X0Predictor = std::function<torch::Tensor(const torch::Tensor& x_t, int64_t t)>;
-// Applied to x_T and after every step, e.g. overwriting conditioning channels.
-using Constraint = std::function<torch::Tensor(const torch::Tensor& x)>;
+// Applied to x_T and after every step, e.g. overwriting conditioning channels. `t` is the
+// diffusion time x is at (T - 1 for x_T, then each step's next time), -1 for the final x0, so a
+// constraint can noise known values to the level of x (inpainting).
+using Constraint = std::function<torch::Tensor(const torch::Tensor& x, int64_t t)>;
 
 struct DdimOptions {
   int64_t steps = 50;

@@ -1,5 +1,6 @@
 #include "diffusion/trajectory_diffusion.h"
 
+#include "core/error.h"
 #include "motion/representation.h"
 
 namespace troupe::diffusion {
@@ -51,18 +52,38 @@ torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcd
   return unconditional + weight * (conditional - unconditional);
 }
 
+torch::Tensor TrajectoryDiffusion::with_known_prefix(const torch::Tensor& x, const torch::Tensor& known,
+                                                     int64_t t) const {
+  if (!known.defined()) return x;
+  const auto at_level =
+      t < 0 ? known
+            : q_sample(known, torch::full({known.size(0)}, t, torch::dtype(torch::kLong).device(known.device())),
+                       torch::randn_like(known));
+  auto out = x.clone();
+  out.narrow(2, 0, known.size(2)).copy_(at_level);
+  return out;
+}
+
 torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torch::Tensor& trajectory,
-                                          const DdimOptions& options, double guidance_weight) {
+                                          const DdimOptions& options, double guidance_weight,
+                                          const torch::Tensor& known_prefix) {
   torch::NoGradGuard no_grad;
   const auto shape = std::vector<int64_t>{trajectory.size(0), trajectory.size(1), trajectory.size(2),
                                           denoiser_->config().frame_dim};
+  if (known_prefix.defined() && (known_prefix.dim() != 4 || known_prefix.size(0) != shape[0] ||
+                                 known_prefix.size(1) != shape[1] || known_prefix.size(2) > shape[2] ||
+                                 known_prefix.size(3) != shape[3])) {
+    throw Error("known frames for inpainting must be (batch, dancers, <= window, frame_dim) like the sample");
+  }
   const auto guidance_music = encode_for_guidance(music);  // the same for every step
   const auto predict = [&](const torch::Tensor& x_t, int64_t t) {
     return guided_x0(x_t, guidance_music, t, guidance_weight);
   };
   // The trajectory is the condition: written into x_T and back after every step, so the
   // sample's root path is exactly the one asked for.
-  const auto constrain = [&](const torch::Tensor& x) { return with_trajectory(x, trajectory); };
+  const auto constrain = [&](const torch::Tensor& x, int64_t t) {
+    return with_trajectory(with_known_prefix(x, known_prefix, t), trajectory);
+  };
   return ddim_sample(schedule_, predict, shape, options, constrain, trajectory.options());
 }
 

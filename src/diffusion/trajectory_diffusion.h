@@ -31,16 +31,19 @@ class TrajectoryDiffusion {
                           double weight);
 
   // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
-  // normalized) exactly. Uses the global torch generator: seed it for reproducible results.
+  // normalized) exactly. With `known_prefix` (B, C, K, 151, normalized) the first K frames are
+  // inpainted: held at the known frames noised to each step's level, and equal to them at the
+  // end, so consecutive windows of a long dance join without a seam. Uses the global torch
+  // generator: seed it for reproducible results.
   torch::Tensor sample(const torch::Tensor& music, const torch::Tensor& trajectory, const DdimOptions& options,
-                       double guidance_weight);
-
+                       double guidance_weight, const torch::Tensor& known_prefix = {});
   tcdiff::Denoiser& denoiser() { return denoiser_; }
   const motion::Normalizer& normalizer() const { return normalizer_; }
   const NoiseSchedule& schedule() const { return schedule_; }
 
  private:
   torch::Tensor with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const;
+  torch::Tensor with_known_prefix(const torch::Tensor& x, const torch::Tensor& known, int64_t t) const;
   tcdiff::Denoiser denoiser_;
   motion::Normalizer normalizer_;
   NoiseSchedule schedule_;

@@ -33,10 +33,20 @@ Normalizer Normalizer::fit(const torch::Tensor& rows) {
   return Normalizer(stats);
 }
 
-torch::Tensor Normalizer::normalize(const torch::Tensor& x) const {
+torch::Tensor Normalizer::normalize(const torch::Tensor& x) const { return normalize_unclipped(x).clamp(-1.0, 1.0); }
+
+torch::Tensor Normalizer::normalize_unclipped(const torch::Tensor& x) const {
   TORCH_CHECK(fitted(), "Normalizer: not fitted");
   const auto scale = scale_.to(x.options()), offset = offset_.to(x.options());
-  return (x * scale + offset).clamp(-1.0, 1.0);
+  return x * scale + offset;
+}
+
+Normalizer Normalizer::slice(int64_t begin, int64_t end) const {
+  TORCH_CHECK(fitted() && 0 <= begin && begin < end && end <= features(), "Normalizer: bad feature range");
+  Normalizer part;
+  part.scale_ = scale_.narrow(0, begin, end - begin).clone();
+  part.offset_ = offset_.narrow(0, begin, end - begin).clone();
+  return part;
 }
 
 torch::Tensor Normalizer::unnormalize(const torch::Tensor& x) const { return unnormalize_unclipped(x.clamp(-1.0, 1.0)); }

@@ -35,6 +35,11 @@ class Normalizer {
   // The plain affine inverse, without clipping: for losses, where clipping would zero the
   // gradient of out-of-range predictions.
   torch::Tensor unnormalize_unclipped(const torch::Tensor& x) const;
+  // x * scale + offset without clipping: for conditions (a user's trajectory) that may leave the
+  // training range and must still come back unchanged through unnormalize_unclipped.
+  torch::Tensor normalize_unclipped(const torch::Tensor& x) const;
+  // The normalizer of features [begin, end), e.g. the root x, y of the 151-d vector.
+  Normalizer slice(int64_t begin, int64_t end) const;
 
   void save(torch::serialize::OutputArchive& archive, const std::string& key = "normalizer") const;
   static Normalizer load(torch::serialize::InputArchive& archive, const std::string& key = "normalizer");

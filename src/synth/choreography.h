@@ -6,7 +6,7 @@
 // stance foot planted flat and still in the world, a knee bounce on the beat, hip sway, torso twist and
 // lean, head nods, 1-2-bar arm moves chosen per 8-bar section, and now and then a 360-degree step turn.
 // Legs are solved with analytic two-bone IK so the planted ankles land exactly on their footprints. See
-// docs/synth_choreography.md for what the motion contains and what it does not.
+// docs/synth.md (Choreography) for what the motion contains and what it does not.
 #include <torch/torch.h>
 
 #include <cstdint>

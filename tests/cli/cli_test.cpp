@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -138,6 +139,86 @@ TEST(Cli, NonAudioInputIsOneErrorLineAndNoOutputFile) {
   EXPECT_TRUE(contains(r.output, "troupe: error: " + bogus)) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
   std::filesystem::remove(bogus);
+}
+
+}  // namespace
+
+namespace {
+
+// The data path a researcher takes: write Troupe-Synth, summarize it, prepare a cache, and
+// prepare again (nothing to do).
+TEST(Cli, SynthThenDataInfoThenPrepare) {
+  const auto dir = temp_path("troupe_cli_synth_" + std::to_string(::getpid()));
+  const auto cache = dir + "_cache";
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(cache);
+  auto r = run_troupe("--quiet --threads 2 synth --out " + dir + " --sequences 3 --dancers 2,4 --seconds 6 --seed 5 --sample-rate 22050");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  r = run_troupe("data info " + dir + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(r.output);
+  EXPECT_EQ(info["sequences"].get<int>(), 3);
+  EXPECT_EQ(info["frames"].get<int>(), 3 * 180);
+  EXPECT_EQ(info["dancer_counts"]["2"].get<int>(), 2);  // counts are used in turn: 2, 4, 2
+  EXPECT_EQ(info["dancer_counts"]["4"].get<int>(), 1);
+  EXPECT_EQ(info["splits"]["train"]["sequences"].get<int>(), 1);
+  EXPECT_EQ(info["splits"]["val"]["sequences"].get<int>(), 1);
+
+  r = run_troupe("--threads 2 data prepare " + dir + " --out " + cache + " --window 60 --stride 30");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "windows: test 5 train 5 val 5")) << r.output;  // 6 s: starts 0, 1, 2, 3, 4 s
+  r = run_troupe("data prepare " + dir + " --out " + cache + " --window 60 --stride 30");
+  EXPECT_TRUE(contains(r.output, "is up to date")) << r.output;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(cache);
+}
+
+TEST(Cli, DataErrorsAreOneLineNamingTheInput) {
+  const auto missing = temp_path("troupe_cli_no_such_dataset");
+  auto r = run_troupe("data info " + missing);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.output, "troupe: error: " + missing + ": not a directory")) << r.output;
+  r = run_troupe("synth --out " + missing + " --dancers 0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(missing));
+}
+
+}  // namespace
+
+namespace {
+
+// The README's main job: the demo writes a whole output folder with the bundled model.
+TEST(Cli, DemoWritesAFourDancerDanceWithItsReport) {
+  const auto out = temp_path("troupe_cli_demo_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const auto r = run_troupe("--threads 2 demo --out " + out + " --steps 4 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto report = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(report["dancers"].get<int>(), 4);
+  EXPECT_EQ(report["frames"].get<int>(), 24 * 30);
+  EXPECT_EQ(report["trajectory_source"].get<std::string>(), "plan");
+  EXPECT_GE(report["group"]["min_root_distance_m"].get<double>(), 0.5);
+  for (const char* file : {"motion.npz", "music.wav", "viewer.html", "report.json", "trajectories.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / file)) << file;
+  }
+  std::filesystem::remove_all(out);
+}
+
+TEST(Cli, GenerateErrorsNameTheProblemAndWriteNothing) {
+  const auto out = temp_path("troupe_cli_generate_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 40 --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "dancers, not 40")) << r.output;
+  const auto plan = temp_path("troupe_cli_bad_plan.json");
+  std::ofstream(plan) << R"({"keyframes": [{"time": 0, "formation": "blob"}]})";
+  r = run_troupe("generate " + golden_wav("mix") + " --dancers 3 --formation " + plan + " --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "troupe: error: " + plan)) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
+  std::filesystem::remove(plan);
 }
 
 }  // namespace

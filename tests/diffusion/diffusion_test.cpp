@@ -6,6 +6,7 @@
 #include <iostream>
 #include <numeric>
 
+#include "core/error.h"
 #include "motion/representation.h"
 
 namespace troupe::diffusion {
@@ -59,6 +60,23 @@ TEST(TrajectoryDiffusion, SampleRootPathEqualsTheGivenTrajectoryExactly) {
   ASSERT_EQ(sample.sizes(), f.x0.sizes());
   EXPECT_TRUE(torch::equal(sample.index({"...", Slice(4, 6)}), f.trajectory()));
   EXPECT_TRUE(torch::isfinite(sample).all().item<bool>());
+}
+
+TEST(TrajectoryDiffusion, InpaintedPrefixEqualsTheKnownFramesAndChangesTheRest) {
+  const Fixture f(2, 16, 35);
+  torch::manual_seed(1);
+  TrajectoryDiffusion diffusion(tcdiff::Denoiser(tiny_config(16)), f.normalizer);
+  diffusion.denoiser()->eval();
+  const auto known = f.x0.narrow(2, 0, 8);
+  torch::manual_seed(5);
+  const auto free = diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0);
+  torch::manual_seed(5);
+  const auto inpainted = diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, known);
+  EXPECT_TRUE(torch::equal(inpainted.narrow(2, 0, 8), known));
+  EXPECT_TRUE(torch::equal(inpainted.index({"...", Slice(4, 6)}), f.trajectory()));
+  // The model sees the known frames at every step, so the free frames differ from a free sample.
+  EXPECT_FALSE(torch::allclose(inpainted.narrow(2, 8, 8), free.narrow(2, 8, 8)));
+  EXPECT_THROW(diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, f.x0.narrow(3, 0, 10)), Error);
 }
 
 TEST(TrajectoryDiffusion, QSampleKeepsTheTrajectoryCleanUnlessOneStage) {

@@ -1,13 +1,16 @@
 // `troupe model info`: what a model configuration costs — parameters per part of the paper's
-// architecture and FLOPs per forward pass.
+// architecture and FLOPs per forward pass. `troupe model pack`: a model directory for
+// generation from two training runs.
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "generate/models.h"
 #include "model/tcdiff/denoiser.h"
 #include "model/tcdiff/flops.h"
 
@@ -61,10 +64,37 @@ void print_table(const nlohmann::json& info) {
     std::printf("  %-42s %14.3f\n", part.c_str(), n.get<double>() / 1e9);
 }
 
+void add_pack(CLI::App& model) {
+  auto* pack = model.add_subcommand("pack", "Make a model directory (for generate --model) from two training runs");
+  struct Options {
+    std::string dbn, motion, out, id, card;
+  };
+  auto opt = std::make_shared<Options>();
+  pack->add_option("--dbn", opt->dbn, "checkpoint.pt of a `troupe train dbn` run")->required();
+  pack->add_option("--motion", opt->motion, "checkpoint.pt of a `troupe train motion` run")->required();
+  pack->add_option("--out", opt->out, "Model directory to write")->required();
+  pack->add_option("--id", opt->id, "Model id, reported by every generation")->required();
+  pack->add_option("--card", opt->card, "JSON model card to embed (data, config, steps, wall time, metrics)");
+  pack->callback([opt] {
+    nlohmann::json card = nlohmann::json::object();
+    if (!opt->card.empty()) {
+      std::ifstream in(opt->card);
+      if (!in) fail_file(opt->card, "cannot read the model card");
+      try {
+        card = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        fail_file(opt->card, std::string("not JSON: ") + e.what());
+      }
+    }
+    generate::pack_models(opt->dbn, opt->motion, opt->out, opt->id, card);
+    std::cout << opt->out << ": model " << opt->id << "\n";
+  });
+}
+
 }  // namespace
 
 void add_model_command(CLI::App& app, const GlobalOptions&) {
-  auto* model = app.add_subcommand("model", "Inspect model configurations");
+  auto* model = app.add_subcommand("model", "Inspect model configurations; pack trained runs for generation");
   model->require_subcommand(1);
   auto* info = model->add_subcommand("info", "Parameter counts per module and FLOPs per forward pass");
   auto opt = std::make_shared<ModelInfoOptions>();
@@ -83,6 +113,7 @@ void add_model_command(CLI::App& app, const GlobalOptions&) {
     else
       print_table(result);
   });
+  add_pack(*model);
 }
 
 }  // namespace troupe::cli

@@ -1,14 +1,44 @@
 #pragma once
-// Saving and loading a DBN as config + weights through torch::serialize archives. The archive
-// functions let a trainer put the model next to its optimizer state and normalizer in one
-// checkpoint; the path functions write atomically.
+// Saving and loading a DBN as config + weights through torch::serialize archives (the plumbing
+// is train/checkpoint.h). The archive functions let a trainer put the model next to its
+// optimizer state and normalizer in one checkpoint; the path functions write atomically and
+// stamp the file's format.
 #include <torch/torch.h>
 
 #include <string>
 
 #include "model/dbn/navigator.h"
+#include "train/checkpoint.h"
 
 namespace troupe::dbn {
+
+constexpr int64_t kDbnCheckpointVersion = 1;
+inline const train::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnCheckpointVersion};
+
+// Calls visit(name, field) for every DbnConfig field (saving, loading, config.json).
+template <class Config, class Visit>
+void visit_config_fields(Config& c, Visit&& visit) {
+  visit("window", c.window);
+  visit("step", c.step);
+  visit("music_dim", c.music_dim);
+  visit("max_dancers", c.max_dancers);
+  visit("hidden", c.hidden);
+  visit("lstm_layers", c.lstm_layers);
+  visit("music_hidden", c.music_hidden);
+  visit("blocks", c.blocks);
+  visit("heads", c.heads);
+  visit("mlp_ratio", c.mlp_ratio);
+  visit("dropout", c.dropout);
+  visit("lambda_velocity", c.lambda_velocity);
+  visit("lambda_distcon", c.lambda_distcon);
+  visit("distcon_pairs", c.distcon_pairs);
+  visit("savgol_window", c.savgol_window);
+  visit("savgol_order", c.savgol_order);
+  visit("learning_rate", c.learning_rate);
+  visit("adam_beta1", c.adam_beta1);
+  visit("adam_beta2", c.adam_beta2);
+  visit("weight_decay", c.weight_decay);
+}
 
 // Writes "dbn.config.<field>" for every DbnConfig field and "dbn.weights" (a nested archive).
 void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model);

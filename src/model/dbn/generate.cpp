@@ -45,15 +45,6 @@ class EvalModeGuard {
 
 }  // namespace
 
-torch::Tensor preset_formation(const std::string& name, int64_t dancers, double spacing) {
-  if (dancers < 1) throw Error("a formation needs at least one dancer");
-  const auto place = torch::arange(dancers, torch::kFloat64) - (dancers - 1) / 2.0;  // centred index
-  const auto x = place * spacing;
-  if (name == "line") return torch::stack({x, torch::zeros_like(x)}, 1);
-  if (name == "v") return torch::stack({x, -place.abs() * (spacing / 2)}, 1);
-  throw Error("unknown formation '" + name + "' (expected line or v)");
-}
-
 torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
                        int64_t frames) {
   const auto& c = model->config();
@@ -102,9 +93,7 @@ torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tens
   if (normalizer->features() == 2) return normalizer->unnormalize(smoothed);
   if (normalizer->features() == motion::kFrameDim) {
     // The min-max scaling is per feature, so the root x, y features can be undone on their own.
-    auto frame = torch::zeros({smoothed.size(0), smoothed.size(1), frames, motion::kFrameDim}, smoothed.options());
-    frame.narrow(-1, motion::kTrajectoryBegin, 2).copy_(smoothed);
-    return normalizer->unnormalize(frame).narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
+    return normalizer->slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd).unnormalize(smoothed);
   }
   throw Error("DBN generation: the normalizer has " + std::to_string(normalizer->features()) +
               " features; expected 2 (x, y) or " + std::to_string(motion::kFrameDim) + " (motion frames)");

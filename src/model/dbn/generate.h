@@ -12,14 +12,8 @@
 
 namespace troupe::dbn {
 
-// A seed formation in metres, centred on the origin, for `dancers` dancers `spacing` apart
-// across x: "line" (all at y = 0) or "v" (the middle dancer in front at y = 0, the others
-// stepping back by spacing/2 per place). (dancers, 2) float64; normalize before roll_out.
-// Unknown names throw troupe::Error.
-torch::Tensor preset_formation(const std::string& name, int64_t dancers, double spacing = 1.0);
-
 // Autoregressive roll-out in normalized space, unsmoothed.
-//   seed: (B, C, 2) a formation at frame 0, or (B, C, T0, 2) the first T0 frames.
+//   seed: (B, C, 2) a formation at frame 0 (e.g. a control/formation.h preset, normalized), or (B, C, T0, 2) the first T0 frames.
 //         A seed shorter than `step` is held still up to frame step-1 (the model's first
 //         prediction is for frame `step`).
 //   music: (B, L, music_dim) at motion rate from frame 0, L >= frames.

@@ -1,7 +1,7 @@
 # The trajectory-controllable denoiser: Fusion Projection, Multi-Dancer Transformer, Footwork Adaptor.
 add_library(troupe_tcdiff STATIC
   config.cpp layers.cpp fusion_projection.cpp footwork_adaptor.cpp music_encoder.cpp
-  multi_dancer_transformer.cpp denoiser.cpp flops.cpp)
-target_link_libraries(troupe_tcdiff PUBLIC troupe_motion)
+  multi_dancer_transformer.cpp denoiser.cpp flops.cpp checkpoint.cpp)
+target_link_libraries(troupe_tcdiff PUBLIC troupe_motion troupe_train)
 troupe_use_torch(troupe_tcdiff)
 troupe_warnings(troupe_tcdiff)

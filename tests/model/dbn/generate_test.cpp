@@ -126,16 +126,5 @@ TEST(GenerateTrajectories, SmoothsAndUnnormalizesWithTheCallersNormalizer) {
   EXPECT_THROW(generate_trajectories(model, formation, music, 50, &wrong), Error);
 }
 
-TEST(PresetFormation, LineAndVAreEvenlySpacedAndCentred) {
-  const auto line = preset_formation("line", 4, 1.5);
-  expect_close(line, torch::tensor({{-2.25, 0.0}, {-0.75, 0.0}, {0.75, 0.0}, {2.25, 0.0}}, torch::kFloat64), 1e-12,
-               "line");
-  const auto v = preset_formation("v", 5, 1.0);
-  expect_close(v, torch::tensor({{-2.0, -1.0}, {-1.0, -0.5}, {0.0, 0.0}, {1.0, -0.5}, {2.0, -1.0}}, torch::kFloat64),
-               1e-12, "v");
-  EXPECT_THROW(preset_formation("circle", 3), Error);
-  EXPECT_THROW(preset_formation("line", 0), Error);
-}
-
 }  // namespace
 }  // namespace troupe::dbn

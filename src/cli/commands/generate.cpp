@@ -1,0 +1,166 @@
+// `troupe generate SONG --dancers C [--formation PLAN.json] --out DIR` and `troupe demo`: a
+// whole-song group dance into an output folder (generate/output.h), with a progress bar per
+// stage and a summary (or --json report) on stdout.
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "audio/features.h"
+#include "audio/slice.h"
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "control/plan.h"
+#include "core/error.h"
+#include "generate/output.h"
+#include "generate/report.h"
+#include "synth/music.h"
+
+namespace troupe::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  std::string song, out, plan, model = generate::default_model_dir();
+  generate::GenerateOptions generate;
+  double min_distance = 0.5;
+  bool json = false;
+};
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// The song's beats by the front-end's tracker: for plans on bars and beats, and the report.
+control::BeatGrid beat_grid(const audio::Audio& song) {
+  const audio::BeatTrack track = audio::edge_beats(audio::whole_file_slice(song));
+  control::BeatGrid grid;
+  for (const size_t frame : track.beats) grid.beat_times.push_back(static_cast<double>(frame) / audio::kEdgeFps);
+  grid.duration = static_cast<double>(song.samples.size()) / song.sample_rate;
+  return grid;
+}
+
+void print_summary(const nlohmann::json& report, const std::string& out) {
+  const auto& group = report["group"];
+  std::cout << out << ": " << report["dancers"] << " dancers, " << report["frames"] << " frames ("
+            << report["frames"].get<double>() / generate::kFps << " s), model " << report["model"].get<std::string>()
+            << "\n  min root distance " << group["min_root_distance_m"].get<double>() << " m ("
+            << group["frames_below_min_distance"] << " frames below " << group["min_distance_threshold_m"].get<double>()
+            << " m), foot skate " << group["foot_skate_mps"].get<double>() << " m/s, beat alignment "
+            << group["beat_alignment"].get<double>() << "\n  open " << generate::viewer_path(out) << "\n";
+}
+
+// Song -> output folder; what both commands do once they have a song.
+void run(const audio::Audio& song, const std::string& source, Options& opt, const std::string& plan_text,
+         const GlobalOptions& global) {
+  std::map<std::string, double> seconds;
+  auto start = Clock::now();
+  generate::Models models = generate::load_models(opt.model);
+  seconds["load_model"] = seconds_since(start);
+
+  start = Clock::now();
+  const control::BeatGrid grid = beat_grid(song);
+  seconds["beats"] = seconds_since(start);
+  if (!plan_text.empty()) {
+    const std::string name = opt.plan.empty() ? "demo plan" : opt.plan;
+    opt.generate.plan = control::parse_plan(plan_text, name, static_cast<int>(opt.generate.dancers), grid);
+  }
+  auto bar = std::make_shared<ProgressBar>("dancing", 1, global.quiet || opt.json);
+  opt.generate.progress = [bar, &global, &opt](const std::string& stage, size_t done, size_t total) {
+    if (stage != "motion") return;
+    if (done == 1) *bar = ProgressBar("motion windows", total, global.quiet || opt.json);
+    bar->update(done);
+  };
+  generate::Dance dance = generate::generate_dance(song, source, models, opt.generate);
+  bar->finish();
+  for (const auto& [stage, s] : dance.seconds) seconds[stage] = s;
+
+  generate::ReportContext context{models.id, source, opt.generate.seed, opt.min_distance, {}, seconds};
+  for (const double t : grid.beat_times) context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
+  start = Clock::now();
+  nlohmann::json report = generate::dance_report(dance, context);
+  generate::write_output(opt.out, dance, song, report, opt.min_distance);
+  report["timings_s"]["output"] = seconds_since(start);
+  if (opt.json) {
+    std::cout << report.dump(2) << "\n";
+  } else {
+    print_summary(report, opt.out);
+  }
+}
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail_file(path, "cannot read the formation plan");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
+  cmd->add_option("--seed", opt->generate.seed, "Random seed: the same seed gives the same dance")->capture_default_str();
+  cmd->add_option("--steps", opt->generate.sampling_steps, "Diffusion (DDIM) steps per window")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--model", opt->model, "Model directory (default: the bundled model, or $TROUPE_MODEL)");
+  cmd->add_option("--min-distance", opt->min_distance, "Closest allowed root distance (m) for the report")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--json", opt->json, "Print report.json instead of a summary");
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("generate", "Generate a group dance for a song (motion, music, viewer, exports)");
+  auto opt = std::make_shared<Options>();  // outlives this function: CLI11 writes into it at parse time
+  cmd->add_option("song", opt->song, "Audio file (wav, flac, ogg, mp3)")->required();
+  cmd->add_option("--dancers", opt->generate.dancers, "Number of dancers")->check(CLI::Range(1, 64))->required();
+  cmd->add_option("--formation", opt->plan, "Formation plan JSON (docs/formation_plans.md); default: the DBN decides");
+  cmd->add_option("--seed-formation", opt->generate.seed_formation, "The DBN's starting formation (a preset name)")
+      ->capture_default_str();
+  cmd->add_option("--out", opt->out, "Output folder (written atomically)")->required();
+  add_common_options(cmd, opt);
+  cmd->callback([opt, &global] {
+    const audio::Audio song = audio::decode_file(opt->song);
+    run(song, opt->song, *opt, opt->plan.empty() ? "" : read_text_file(opt->plan), global);
+  });
+}
+
+namespace {
+
+// The demo: a 24-s pop song made by Troupe-Synth (the same samples on every machine) danced by
+// four dancers: a line, a V, a swap, a circle, a second swap.
+constexpr double kDemoSeconds = 24;
+constexpr const char* kDemoPlan = R"({
+  "spacing": 1.3,
+  "keyframes": [ {"time": 0, "formation": "line"},
+                 {"bar": 3, "formation": "v"},
+                 {"bar": 8, "formation": "circle"} ],
+  "swaps": [ {"dancers": [1, 2], "bar": 5}, {"dancers": [0, 3], "start": 20.0, "end": 22.5} ]
+})";
+
+audio::Audio demo_song() {
+  synth::SongSpec spec;
+  spec.style = synth::Style::kPop;
+  spec.bpm = 120;
+  spec.seconds = kDemoSeconds;
+  spec.seed = 2026;
+  const synth::Song song = synth::synthesize_song(spec);
+  return {song.samples, song.sample_rate};
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("demo", "Dance the bundled demo song with four dancers and a formation plan");
+  auto opt = std::make_shared<Options>();
+  opt->out = "troupe-demo";
+  opt->generate.dancers = 4;
+  cmd->add_option("--out", opt->out, "Output folder")->capture_default_str();
+  add_common_options(cmd, opt);
+  cmd->callback([opt, &global] { run(demo_song(), "demo song (Troupe-Synth pop, 120 BPM)", *opt, kDemoPlan, global); });
+}
+
+}  // namespace troupe::cli

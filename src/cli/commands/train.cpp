@@ -1,0 +1,161 @@
+// `troupe train dbn|motion --data CACHE --config tiny|small|paper --out DIR [...]`: train the
+// Dance-Beat Navigator or the denoiser on a prepared cache (docs/training.md). Both write
+// OUT/checkpoint.pt, OUT/train_log.jsonl and OUT/config.json, and continue with --resume.
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "model/tcdiff/checkpoint.h"
+#include "train/dbn_trainer.h"
+#include "train/motion_trainer.h"
+
+namespace troupe::cli {
+
+namespace {
+
+// Options both subcommands take. 0 means "the trainer's default" for batch, lr and val_every.
+struct CommonOptions {
+  std::string data, config, out;
+  int64_t steps = 1000, batch = 0, log_every = 50, checkpoint_every = 500, val_every = 0;
+  double lr = 0, clip_grad = 0;
+  uint64_t seed = 42;
+  bool resume = false;
+};
+
+void add_common_options(CLI::App& cmd, CommonOptions& o) {
+  cmd.add_option("--data", o.data, "Dataset cache from `troupe data prepare`")->required();
+  cmd.add_option("--config", o.config, "Model preset")->required()->check(CLI::IsMember({"tiny", "small", "paper"}));
+  cmd.add_option("--out", o.out, "Run folder: checkpoint.pt, train_log.jsonl, config.json")->required();
+  cmd.add_option("--steps", o.steps, "Total optimizer steps (a resumed run counts its earlier steps)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd.add_option("--batch", o.batch, "Windows per step (default: 64 for dbn, 16 for motion)")->check(CLI::PositiveNumber);
+  cmd.add_option("--lr", o.lr, "Learning rate (default: per model and preset, see docs/training.md)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--seed", o.seed, "Seed of the initial weights and every step's sampling (kept on --resume)")
+      ->capture_default_str();
+  cmd.add_flag("--resume", o.resume, "Continue the run in --out from its checkpoint");
+  cmd.add_option("--log-every", o.log_every, "Steps per train_log.jsonl line")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--checkpoint-every", o.checkpoint_every, "Steps between checkpoints (one is always written at the end)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd.add_option("--val-every", o.val_every, "Steps between validations on 'val' (default: --checkpoint-every)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--clip-grad", o.clip_grad, "Clip the gradient norm to this (default: off)")->check(CLI::PositiveNumber);
+}
+
+std::string format_terms(const train::LossTerms& terms) {
+  std::string note;
+  for (const auto& [name, value] : terms) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%s%s %.4g", note.empty() ? "" : " ", name.c_str(), value);
+    note += buffer;
+  }
+  return note;
+}
+
+void run(train::Trainee& trainee, const CommonOptions& o, bool quiet) {
+  train::LoopOptions loop;
+  loop.out_dir = o.out;
+  loop.steps = o.steps;
+  loop.log_every = o.log_every;
+  loop.checkpoint_every = o.checkpoint_every;
+  loop.validate_every = o.val_every > 0 ? o.val_every : o.checkpoint_every;
+  loop.seed = o.seed;
+  loop.resume = o.resume;
+  ProgressBar bar("training", static_cast<size_t>(o.steps), quiet);
+  loop.progress = [&bar](int64_t done, int64_t, const train::LossTerms& terms) {
+    bar.update(static_cast<size_t>(done), format_terms(terms));
+  };
+  const train::LoopResult result = train::run_training(trainee, loop);
+  bar.finish();
+  spdlog::info("{}: steps {} to {} at {:.1f} ms/step", train::checkpoint_path(o.out), result.first_step, result.steps,
+               1e3 * result.seconds_per_step);
+  if (!result.last_validation.empty()) spdlog::info("validation: {}", format_terms(result.last_validation));
+}
+
+// Paper fusion is built for one count: the one with the most training windows unless asked.
+int64_t most_common_count(const data::DatasetCache& cache) {
+  const std::string split = train::training_split(cache);
+  int64_t best = 0;
+  size_t most = 0;
+  for (const int64_t c : cache.dancer_counts(split)) {
+    const size_t windows = cache.windows_with_dancers(split, c).size();
+    if (windows > most) std::tie(best, most) = std::make_pair(c, windows);
+  }
+  return best;
+}
+
+void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
+  auto* cmd = train_cmd.add_subcommand("dbn", "Train the Dance-Beat Navigator (music -> floor trajectories)");
+  struct Options : CommonOptions {
+    double lr_milestone = 0.5;
+  };
+  auto opt = std::make_shared<Options>();  // outlives this function: CLI11 writes into it at parse time
+  add_common_options(*cmd, *opt);
+  cmd->add_option("--lr-milestone", opt->lr_milestone, "Fraction of --steps after which the LR drops to x0.05")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->callback([opt, &global] {
+    const auto cache = data::DatasetCache::open(opt->data);
+    auto config = dbn::DbnConfig::preset(opt->config);
+    if (opt->lr > 0) config.learning_rate = opt->lr;
+    train::DbnTrainOptions options;
+    if (opt->batch > 0) options.batch = opt->batch;
+    options.total_steps = opt->steps;
+    options.lr_milestone = opt->lr_milestone;
+    options.clip_grad_norm = opt->clip_grad;
+    torch::manual_seed(opt->seed);  // the initial weights
+    train::DbnTrainer trainer(cache, config, options);
+    run(trainer, *opt, global.quiet);
+  });
+}
+
+void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
+  auto* cmd = train_cmd.add_subcommand("motion", "Train the trajectory-controllable denoiser (trajectories -> motion)");
+  struct Options : CommonOptions {
+    std::string fusion = "paper";
+    int64_t dancers = 0;
+    double ema_beta = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  add_common_options(*cmd, *opt);
+  cmd->add_option("--fusion", opt->fusion, "paper (one dancer count) or count-agnostic (any count)")
+      ->check(CLI::IsMember({"paper", "count-agnostic"}))
+      ->capture_default_str();
+  cmd->add_option("--dancers", opt->dancers, "Train on this dancer count only (paper fusion default: the most common)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--ema-beta", opt->ema_beta, "EMA decay (default: 0.9999 paper, 0.999 tiny/small)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->callback([opt, &global] {
+    const auto cache = data::DatasetCache::open(opt->data);
+    auto config = tcdiff::tcdiff_preset(opt->config);
+    config.fusion = tcdiff::parse_fusion_mode(opt->fusion);
+    auto options = train::motion_train_defaults(opt->config);
+    if (opt->batch > 0) options.batch = opt->batch;
+    if (opt->lr > 0) options.lr = opt->lr;
+    if (opt->ema_beta > 0) options.ema_beta = opt->ema_beta;
+    options.clip_grad_norm = opt->clip_grad;
+    if (opt->dancers > 0) options.dancers = {opt->dancers};
+    if (config.fusion == tcdiff::FusionMode::kPaper)
+      config.dancers = opt->dancers > 0 ? opt->dancers : most_common_count(cache);
+    torch::manual_seed(opt->seed);  // the initial weights
+    train::MotionTrainer trainer(cache, config, options);
+    run(trainer, *opt, global.quiet);
+  });
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("train", "Train the DBN (dbn) or the motion denoiser (motion) on a prepared cache");
+  cmd->require_subcommand(1);
+  add_dbn(*cmd, global);
+  add_motion(*cmd, global);
+}
+
+}  // namespace troupe::cli

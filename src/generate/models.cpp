@@ -1,0 +1,122 @@
+#include "generate/models.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "model/dbn/checkpoint.h"
+#include "model/tcdiff/checkpoint.h"
+#include "train/checkpoint.h"
+
+namespace troupe::generate {
+
+namespace fs = std::filesystem;
+
+int64_t Models::min_dancers() const {
+  const auto& c = motion.model->config();
+  return c.fusion == tcdiff::FusionMode::kPaper ? c.dancers : 1;
+}
+
+int64_t Models::max_dancers() const {
+  const auto& c = motion.model->config();
+  const int64_t denoiser = c.fusion == tcdiff::FusionMode::kPaper ? c.dancers : c.max_dancers;
+  return std::min(denoiser, dbn.model->config().max_dancers);
+}
+
+namespace {
+
+std::string read_model_id(const std::string& dir) {
+  const std::string path = (fs::path(dir) / "model.json").string();
+  std::ifstream in(path);
+  if (!in) fail_file(dir, "not a Troupe model directory (no model.json)");
+  try {
+    const auto j = nlohmann::json::parse(in);
+    if (j.at("format") != kModelFormat) fail_file(path, "not a Troupe model description");
+    const int version = j.at("version").get<int>();
+    if (version != kModelVersion) {
+      fail_file(path, "model format version " + std::to_string(version) + ", this build reads version " +
+                          std::to_string(kModelVersion));
+    }
+    return j.at("id").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    fail_file(path, std::string("malformed model description: ") + e.what());
+  }
+}
+
+const train::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};
+const train::CheckpointFormat kMotionFile{"troupe-model-motion", kModelVersion};
+
+nlohmann::json config_json(const std::vector<std::pair<std::string, double>>& values) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, value] : values) j[name] = value;
+  return j;
+}
+
+train::TrainedDbn load_dbn_file(const std::string& path) {
+  return train::load_checkpoint(path, kDbnFile, [](torch::serialize::InputArchive& archive) {
+    return train::TrainedDbn{dbn::load_dbn(archive), train::TrainingData::load(archive),
+                             train::read_int(archive, "run.step")};
+  });
+}
+
+train::TrainedMotion load_motion_file(const std::string& path) {
+  return train::load_checkpoint(path, kMotionFile, [](torch::serialize::InputArchive& archive) {
+    return train::TrainedMotion{tcdiff::load_denoiser(archive), train::TrainingData::load(archive),
+                                train::read_int(archive, "run.step")};
+  });
+}
+
+}  // namespace
+
+Models load_models(const std::string& dir) {
+  Models models{read_model_id(dir), load_dbn_file((fs::path(dir) / "dbn.pt").string()),
+                load_motion_file((fs::path(dir) / "motion.pt").string())};
+  const auto& a = models.dbn.data;
+  const auto& b = models.motion.data;
+  if (a.features != b.features || a.window != b.window) {
+    fail_file(dir, "dbn.pt and motion.pt were trained on different music features or windows");
+  }
+  models.dbn.model->eval();
+  models.motion.model->eval();
+  return models;
+}
+
+void pack_models(const std::string& dbn_run_checkpoint, const std::string& motion_run_checkpoint,
+                 const std::string& out_dir, const std::string& id, const nlohmann::json& card) {
+  const train::TrainedDbn navigator = train::load_trained_dbn(dbn_run_checkpoint);
+  const train::TrainedMotion denoiser = train::load_trained_motion(motion_run_checkpoint);  // EMA weights
+  fs::create_directories(out_dir);
+  train::save_checkpoint((fs::path(out_dir) / "dbn.pt").string(), kDbnFile, [&](torch::serialize::OutputArchive& a) {
+    dbn::save_dbn(a, navigator.model);
+    navigator.data.save(a);
+    train::write_int(a, "run.step", navigator.steps);
+  });
+  train::save_checkpoint((fs::path(out_dir) / "motion.pt").string(), kMotionFile,
+                         [&](torch::serialize::OutputArchive& a) {
+                           tcdiff::save_denoiser(a, denoiser.model);
+                           denoiser.data.save(a);
+                           train::write_int(a, "run.step", denoiser.steps);
+                         });
+  nlohmann::json full_card = card;
+  full_card["features"] = navigator.data.features == audio::FeatureSet::kEdge35 ? "edge35" : "bailando438";
+  full_card["window"] = navigator.data.window;
+  full_card["dbn"] = {{"steps", navigator.steps}, {"config", config_json(train::config_values(navigator.model->config()))}};
+  full_card["motion"] = {{"steps", denoiser.steps},
+                         {"config", config_json(train::config_values(denoiser.model->config()))}};
+  const nlohmann::json description = {
+      {"format", kModelFormat}, {"version", kModelVersion}, {"id", id}, {"card", full_card}};
+  write_file_atomically((fs::path(out_dir) / "model.json").string(),
+                        [&](std::ostream& out) { out << description.dump(2) << "\n"; });
+  load_models(out_dir);  // what was written must load
+}
+
+std::string default_model_dir() {
+  if (const char* env = std::getenv("TROUPE_MODEL")) return env;
+  return TROUPE_BUNDLED_MODEL_DIR;
+}
+
+}  // namespace troupe::generate

@@ -1,0 +1,45 @@
+#pragma once
+// The two trained networks generation needs, as one model directory (`troupe model pack`):
+//
+//   DIR/model.json   {"format": "troupe-model", "version": 1, "id": ..., "card": {...}}
+//   DIR/dbn.pt       the Dance-Beat Navigator: config, weights, training data description
+//   DIR/motion.pt    the denoiser: config, the EMA weights of its run, training data description
+//
+// Packing keeps only what sampling needs from the two training runs (no optimizer state), and
+// both files carry the normalizer and feature set of the data they were trained on, which must
+// agree.
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "train/dbn_trainer.h"
+#include "train/motion_trainer.h"
+
+namespace troupe::generate {
+
+constexpr const char* kModelFormat = "troupe-model";
+constexpr int kModelVersion = 1;
+
+struct Models {
+  std::string id;
+  train::TrainedDbn dbn;
+  train::TrainedMotion motion;
+  int64_t min_dancers() const;
+  int64_t max_dancers() const;
+};
+
+// Throws Error naming the directory or file: missing files, another format version, or two
+// networks trained on different features or windows.
+Models load_models(const std::string& dir);
+
+// Writes a model directory from the checkpoints of a `troupe train dbn` and a `troupe train
+// motion` run. model.json's card holds `card` plus what the runs record: feature set, window,
+// each network's config and steps.
+void pack_models(const std::string& dbn_run_checkpoint, const std::string& motion_run_checkpoint,
+                 const std::string& out_dir, const std::string& id, const nlohmann::json& card);
+
+// The bundled model shipped in the repository (models/ beside the binary's source tree), or
+// the directory in $TROUPE_MODEL when set.
+std::string default_model_dir();
+
+}  // namespace troupe::generate

@@ -1,0 +1,109 @@
+#include "generate/output.h"
+
+#include <filesystem>
+
+#include "audio/wav_write.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "export/export.h"
+#include "export/motion_file.h"
+#include "motion/skeleton.h"
+#include "viewer/viewer_page.h"
+
+namespace troupe::generate {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kMarker = "report.json";  // every Troupe output has one
+
+exporting::GroupMotion group_motion(const Dance& dance) {
+  exporting::GroupMotion motion;
+  motion.smpl = {dance.poses.to(torch::kFloat64), dance.trans.to(torch::kFloat64)};
+  motion.joints = dance.joints.to(torch::kFloat64);
+  motion.contacts = dance.contacts.to(torch::kFloat64);
+  motion.fps = kFps;
+  return motion;
+}
+
+json path_json(const torch::Tensor& xy) {  // (T, 2)
+  const auto flat = xy.to(torch::kFloat64).contiguous();
+  json frames = json::array();
+  for (int64_t t = 0; t < flat.size(0); ++t) frames.push_back({flat[t][0].item<double>(), flat[t][1].item<double>()});
+  return frames;
+}
+
+json trajectories_json(const Dance& dance) {
+  json dancers = json::array();
+  for (int64_t d = 0; d < dance.poses.size(0); ++d) {
+    dancers.push_back({{"dancer", d},
+                       {"requested_xy", path_json(dance.requested[d])},
+                       {"root_xy", path_json(dance.trans[d].narrow(-1, 0, 2))}});
+  }
+  return {{"fps", kFps}, {"up", "z"}, {"units", "m"}, {"source", dance.trajectory_source}, {"dancers", dancers}};
+}
+
+viewer::ViewerScene viewer_scene(const Dance& dance, double min_distance) {
+  viewer::ViewerScene scene;
+  scene.dancers = static_cast<int>(dance.poses.size(0));
+  scene.frames = static_cast<int>(dance.frames());
+  scene.fps = kFps;
+  scene.parents = motion::smpl_skeleton().parents;
+  const auto joints = dance.joints.to(torch::kFloat32).contiguous();
+  scene.joints.assign(joints.data_ptr<float>(), joints.data_ptr<float>() + joints.numel());
+  const auto contacts = dance.contacts.to(torch::kUInt8).contiguous();
+  scene.contacts.assign(contacts.data_ptr<uint8_t>(), contacts.data_ptr<uint8_t>() + contacts.numel());
+  scene.audio_file = "music.wav";
+  scene.min_distance = min_distance;
+  return scene;
+}
+
+void write_json(const fs::path& path, const json& j) {
+  write_file_atomically(path.string(), [&](std::ostream& out) { out << j.dump(1) << "\n"; });
+}
+
+void check_destination(const std::string& dir) {
+  if (!fs::exists(dir)) return;
+  if (!fs::is_directory(dir)) fail_file(dir, "exists and is not a directory");
+  if (!fs::is_empty(dir) && !fs::exists(fs::path(dir) / kMarker)) {
+    fail_file(dir, "exists and is not an earlier Troupe output; refusing to replace it");
+  }
+}
+
+}  // namespace
+
+void write_output(const std::string& dir, const Dance& dance, const audio::Audio& song, const json& report,
+                  double min_distance) {
+  check_destination(dir);
+  const fs::path building = dir + ".partial";
+  try {
+    fs::remove_all(building);
+    fs::create_directories(building);
+    const exporting::GroupMotion motion = group_motion(dance);
+    exporting::write_group_motion((building / "motion.npz").string(), motion);
+    audio::write_wav_pcm16((building / "music.wav").string(), song.samples, song.sample_rate);
+    write_json(building / "trajectories.json", trajectories_json(dance));
+    viewer::write_viewer((building / "viewer.html").string(), viewer_scene(dance, min_distance));
+    exporting::ExportOptions exports;
+    exports.formats = exporting::formats_named("all");
+    exports.name = "dance";
+    exports.audio_path = (building / "music.wav").string();
+    exporting::export_motion(motion, (building / "exports").string(), exports);
+    write_json(building / kMarker, report);
+    fs::remove_all(dir);
+    fs::rename(building, dir);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(building);
+    fail_file(dir, std::string("cannot write the output: ") + e.code().message());
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(building, ignored);
+    throw;
+  }
+}
+
+std::string viewer_path(const std::string& dir) { return (fs::absolute(dir) / "viewer.html").string(); }
+
+}  // namespace troupe::generate

@@ -1,0 +1,170 @@
+#include "generate/pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "audio/slice.h"
+#include "control/path_planner.h"
+#include "core/error.h"
+#include "data/prepare.h"
+#include "diffusion/trajectory_diffusion.h"
+#include "model/dbn/generate.h"
+#include "motion/representation.h"
+#include "motion/skeleton.h"
+
+namespace troupe::generate {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+data::CacheOptions feature_options(const Models& models) {
+  data::CacheOptions options;
+  options.window = models.motion.data.window;
+  options.features = models.motion.data.features;
+  return options;
+}
+
+// Window music (1, L, music_dim) for the L frames from motion frame `start`.
+torch::Tensor window_music(const audio::Audio& song, int64_t start, const data::CacheOptions& options,
+                           const std::string& source) {
+  const auto first = static_cast<size_t>(static_cast<double>(start) / kFps * song.sample_rate);
+  const auto count = static_cast<size_t>(static_cast<double>(options.window) / kFps * song.sample_rate);
+  auto features = data::window_music_features(audio::slice_samples(song, first, count), options, source);
+  return torch::from_blob(features.data(), {1, options.window, data::music_dim(options.features)}, torch::kFloat32)
+      .clone();
+}
+
+// Window starts covering frames [0, frames): every `stride` frames, plus one ending with the song.
+std::vector<int64_t> covering_starts(int64_t frames, int64_t window, int64_t stride) {
+  std::vector<int64_t> starts;
+  for (int64_t s = 0; s + window <= frames; s += stride) starts.push_back(s);
+  if (starts.back() + window < frames) starts.push_back(frames - window);
+  return starts;
+}
+
+// The DBN reads music for every frame of the song: the song tiled by windows, each frame's
+// features from the one window holding it (the last window ends with the song).
+torch::Tensor song_music_track(const audio::Audio& song, int64_t frames, const data::CacheOptions& options,
+                               const std::string& source) {
+  auto track = torch::empty({1, frames, data::music_dim(options.features)}, torch::kFloat32);
+  for (const int64_t start : covering_starts(frames, options.window, options.window)) {
+    track.narrow(1, start, options.window).copy_(window_music(song, start, options, source));
+  }
+  return track;
+}
+
+void check_dancers(const Models& models, int64_t dancers) {
+  if (dancers < models.min_dancers() || dancers > models.max_dancers()) {
+    std::ostringstream problem;
+    problem << "model " << models.id << " serves " << models.min_dancers() << " to " << models.max_dancers()
+            << " dancers, not " << dancers;
+    throw Error(problem.str());
+  }
+}
+
+// (C, T, 2) metres from the planner.
+torch::Tensor planned_trajectories(const control::FormationPlan& plan, int64_t dancers, int64_t frames) {
+  const control::Trajectories paths = control::plan_paths(plan.keyframes, plan.swaps, static_cast<int>(frames),
+                                                          plan.options);
+  if (paths.dancers != dancers) throw Error("the formation plan is for another number of dancers");
+  auto xy = torch::empty({dancers, frames, 2}, torch::kFloat64);
+  auto a = xy.accessor<double, 3>();
+  for (int64_t d = 0; d < dancers; ++d) {
+    for (int64_t t = 0; t < frames; ++t) {
+      a[d][t][0] = paths.at(static_cast<int>(d), static_cast<int>(t)).x;
+      a[d][t][1] = paths.at(static_cast<int>(d), static_cast<int>(t)).y;
+    }
+  }
+  return xy;
+}
+
+// (C, T, 2) metres from the DBN, rolled out from a preset formation.
+torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string& source, Models& models,
+                                     const GenerateOptions& options, int64_t frames) {
+  const control::Formation formation =
+      control::preset_formation(options.seed_formation, static_cast<int>(options.dancers), options.seed_spacing);
+  auto seed = torch::empty({1, options.dancers, 2}, torch::kFloat64);
+  for (int64_t d = 0; d < options.dancers; ++d) {
+    seed[0][d][0] = formation[static_cast<size_t>(d)].x;
+    seed[0][d][1] = formation[static_cast<size_t>(d)].y;
+  }
+  const motion::Normalizer& normalizer = models.dbn.data.normalizer;
+  const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  const auto music = song_music_track(song, frames, feature_options(models), source);
+  const auto metres = dbn::generate_trajectories(models.dbn.model, xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32),
+                                                 music, frames, &normalizer);
+  return metres[0].to(torch::kFloat64);
+}
+
+// Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres.
+torch::Tensor sample_motion(const audio::Audio& song, const std::string& source, Models& models,
+                            const GenerateOptions& options, const torch::Tensor& requested) {
+  const data::CacheOptions features = feature_options(models);
+  const int64_t window = features.window, frames = requested.size(1);
+  const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  const auto trajectory = xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0);  // (1, C, T, 2)
+  diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer);
+  auto motion = torch::zeros({1, options.dancers, frames, motion::kFrameDim}, torch::kFloat32);
+  const std::vector<int64_t> starts = covering_starts(frames, window, std::max<int64_t>(1, window / 2));
+  int64_t generated_until = 0;
+  for (size_t k = 0; k < starts.size(); ++k) {
+    const int64_t start = starts[k];
+    const auto known = k == 0 ? torch::Tensor() : motion.narrow(2, start, generated_until - start);
+    const auto sample = diffusion.sample(window_music(song, start, features, source), trajectory.narrow(2, start, window),
+                                         diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
+                                         known);
+    motion.narrow(2, start, window).copy_(sample);
+    generated_until = start + window;
+    if (options.progress) options.progress("motion", k + 1, starts.size());
+  }
+  return motion[0];
+}
+
+}  // namespace
+
+int64_t song_frames(const audio::Audio& song, int64_t window, const std::string& source) {
+  const double seconds = static_cast<double>(song.samples.size()) / song.sample_rate;
+  const auto frames = static_cast<int64_t>(std::floor(seconds * kFps));
+  if (frames < window) {
+    std::ostringstream problem;
+    problem << "the song lasts " << seconds << " s, shorter than one " << static_cast<double>(window) / kFps
+            << "-s window of the model";
+    fail_file(source, problem.str());
+  }
+  return frames;
+}
+
+Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
+                     const GenerateOptions& options) {
+  check_dancers(models, options.dancers);
+  const int64_t frames = song_frames(song, models.motion.data.window, source);
+  torch::manual_seed(options.seed);
+  Dance dance;
+
+  auto start = Clock::now();
+  dance.trajectory_source = options.plan ? "plan" : "dbn";
+  dance.requested = options.plan ? planned_trajectories(*options.plan, options.dancers, frames)
+                                 : navigator_trajectories(song, source, models, options, frames);
+  dance.seconds["trajectories"] = seconds_since(start);
+  if (options.progress) options.progress("trajectories", 1, 1);
+
+  start = Clock::now();
+  const auto normalized = sample_motion(song, source, models, options, dance.requested);
+  dance.seconds["motion"] = seconds_since(start);
+
+  const motion::DecodedMotion decoded =
+      motion::decode_motion(models.motion.data.normalizer.unnormalize(normalized.to(torch::kFloat64)));
+  dance.poses = decoded.motion.poses;
+  dance.trans = decoded.motion.trans.clone();
+  // The condition, exactly: un-normalizing clips to the training range, the plan need not.
+  dance.trans.narrow(-1, 0, 2).copy_(dance.requested);
+  dance.joints = motion::forward_kinematics_axis_angle(motion::smpl_skeleton(), dance.poses, dance.trans);
+  dance.contacts = (decoded.contacts > 0.5).to(torch::kFloat32);
+  return dance;
+}
+
+}  // namespace troupe::generate

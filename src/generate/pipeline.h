@@ -1,0 +1,60 @@
+#pragma once
+// A whole-song group dance (paper §3, Fig. 2), the two stages in turn:
+//
+//  1. Floor trajectories (C, T, 2) for every frame of the song: from a formation plan through
+//     the path planner (control/), or from the Dance-Beat Navigator rolled out over the song
+//     from a seed formation.
+//  2. Body motion along them by the trajectory-controllable diffusion model, window by window:
+//     windows of L frames every L/2 frames (the last one ending with the song), each window's
+//     first half inpainted from the previous window's second half, so windows join without a
+//     seam; the trajectory is the clean condition, so the roots follow it exactly.
+//
+// Every window's music is computed from its own PCM16 slice exactly as training saw it
+// (data/prepare.h window_music_features). Output frames: T = floor(30 · song seconds).
+#include <torch/torch.h>
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "audio/decode.h"
+#include "control/plan.h"
+#include "generate/models.h"
+
+namespace troupe::generate {
+
+constexpr double kFps = 30.0;
+
+struct GenerateOptions {
+  int64_t dancers = 4;
+  uint64_t seed = 0;
+  int64_t sampling_steps = 50;  // DDIM steps per window
+  double guidance_weight = 2.0;
+  std::optional<control::FormationPlan> plan;  // stage 1 by the planner instead of the DBN
+  std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
+  double seed_spacing = 1.2;
+  // (stage, done, total): "trajectories" once, "motion" per window.
+  std::function<void(const std::string&, size_t, size_t)> progress;
+};
+
+struct Dance {
+  torch::Tensor poses;      // (C, T, 24, 3) axis-angle, Z-up
+  torch::Tensor trans;      // (C, T, 3) metres
+  torch::Tensor joints;     // (C, T, 24, 3) FK positions
+  torch::Tensor contacts;   // (C, T, 4) 0/1, as the model predicts them
+  torch::Tensor requested;  // (C, T, 2) the trajectory the motion was conditioned on
+  std::string trajectory_source;             // "plan" or "dbn"
+  std::map<std::string, double> seconds;     // wall time per stage
+  int64_t frames() const { return poses.size(1); }
+};
+
+// The song's motion frame count, and the error for songs shorter than one window.
+int64_t song_frames(const audio::Audio& song, int64_t window, const std::string& source);
+
+// Runs both stages. Throws Error for a dancer count the models cannot serve, a plan for another
+// count, or a song shorter than one window. Deterministic for a given seed on one machine.
+Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
+                     const GenerateOptions& options);
+
+}  // namespace troupe::generate

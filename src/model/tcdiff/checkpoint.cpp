@@ -1,0 +1,57 @@
+#include "model/tcdiff/checkpoint.h"
+
+#include "core/error.h"
+
+namespace troupe::tcdiff {
+namespace {
+
+void require(bool ok, const std::string& problem) {
+  if (!ok) throw Error("denoiser checkpoint: " + problem);
+}
+
+// The stored config must at least build a model; everything else is the writer's business.
+void check_stored_config(const TcdiffConfig& c) {
+  require(c.fusion == FusionMode::kPaper || c.fusion == FusionMode::kCountAgnostic, "unknown fusion mode");
+  require(c.latent_dim >= 1 && c.heads >= 1 && c.latent_dim % c.heads == 0,
+          "latent_dim must be a positive multiple of heads");
+  require(c.frame_dim >= 1 && c.music_dim >= 1 && c.dancers >= 1 && c.max_dancers >= c.dancers,
+          "frame_dim, music_dim and dancers must be >= 1, max_dancers >= dancers");
+  require(c.layers >= 1 && c.ff_dim >= 1 && c.diffusion_steps >= 1, "layers, ff_dim and diffusion_steps must be >= 1");
+}
+
+}  // namespace
+
+std::string fusion_mode_name(FusionMode mode) { return mode == FusionMode::kPaper ? "paper" : "count-agnostic"; }
+
+FusionMode parse_fusion_mode(const std::string& name) {
+  if (name == "paper") return FusionMode::kPaper;
+  if (name == "count-agnostic") return FusionMode::kCountAgnostic;
+  throw Error("unknown fusion mode '" + name + "' (choose paper or count-agnostic)");
+}
+
+void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key) {
+  train::write_config(archive, key + ".config.", model->config());
+  train::write_weights(archive, key + ".weights", *model);
+}
+
+Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key) {
+  try {
+    const auto config = train::read_config<TcdiffConfig>(archive, key + ".config.");
+    check_stored_config(config);
+    Denoiser model(config);
+    train::read_weights(archive, key + ".weights", *model, "denoiser checkpoint");
+    return model;
+  } catch (const c10::Error& e) {
+    throw Error(std::string("denoiser checkpoint: ") + e.what_without_backtrace());
+  }
+}
+
+void save_denoiser(const std::string& path, const Denoiser& model) {
+  train::save_checkpoint(path, kDenoiserCheckpointFormat, [&](auto& archive) { save_denoiser(archive, model); });
+}
+
+Denoiser load_denoiser(const std::string& path) {
+  return train::load_checkpoint(path, kDenoiserCheckpointFormat, [](auto& archive) { return load_denoiser(archive); });
+}
+
+}  // namespace troupe::tcdiff

@@ -1,0 +1,65 @@
+#pragma once
+// Saving and loading the denoiser as config (fusion mode included) + weights, through the
+// shared plumbing of train/checkpoint.h. The archive functions let a trainer store the model
+// (and its EMA twin) inside a run checkpoint; the path functions write atomically and stamp
+// the file's format.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "model/tcdiff/denoiser.h"
+#include "train/checkpoint.h"
+
+namespace troupe::tcdiff {
+
+constexpr int64_t kDenoiserCheckpointVersion = 1;
+inline const train::CheckpointFormat kDenoiserCheckpointFormat{"troupe-denoiser", kDenoiserCheckpointVersion};
+
+// Calls visit(name, field) for every TcdiffConfig field (saving, loading, config.json).
+template <class Config, class Visit>
+void visit_config_fields(Config& c, Visit&& visit) {
+  visit("frame_dim", c.frame_dim);
+  visit("window", c.window);
+  visit("music_dim", c.music_dim);
+  visit("dancers", c.dancers);
+  visit("max_dancers", c.max_dancers);
+  visit("latent_dim", c.latent_dim);
+  visit("layers", c.layers);
+  visit("heads", c.heads);
+  visit("ff_dim", c.ff_dim);
+  visit("music_encoder_layers", c.music_encoder_layers);
+  visit("dropout", c.dropout);
+  visit("fusion", c.fusion);
+  visit("use_fusion_projection", c.use_fusion_projection);
+  visit("fusion_hidden", c.fusion_hidden);
+  visit("use_footwork_adaptor", c.use_footwork_adaptor);
+  visit("csl_layers", c.csl_layers);
+  visit("csl_dim", c.csl_dim);
+  visit("context_dim", c.context_dim);
+  visit("diffusion_steps", c.diffusion_steps);
+  visit("music_drop_prob", c.music_drop_prob);
+  visit("guidance_weight", c.guidance_weight);
+  visit("sampling_steps", c.sampling_steps);
+  visit("eta", c.eta);
+  visit("one_stage_baseline", c.one_stage_baseline);
+  visit("weight_simple", c.weight_simple);
+  visit("weight_velocity", c.weight_velocity);
+  visit("weight_rfk", c.weight_rfk);
+  visit("weight_contact", c.weight_contact);
+}
+
+// "paper" or "count-agnostic", the CLI's names; parse_fusion_mode throws Error for others.
+std::string fusion_mode_name(FusionMode mode);
+FusionMode parse_fusion_mode(const std::string& name);
+
+// Writes "<key>.config.<field>" for every field and "<key>.weights". `key` lets a training run
+// store the live model and its EMA average side by side.
+void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key = "denoiser");
+// Rebuilds the denoiser from the stored config and loads its weights; a missing key, a config
+// that cannot be built or a weight of the wrong shape throws troupe::Error.
+Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key = "denoiser");
+
+void save_denoiser(const std::string& path, const Denoiser& model);  // atomic
+Denoiser load_denoiser(const std::string& path);                     // errors name the path
+
+}  // namespace troupe::tcdiff

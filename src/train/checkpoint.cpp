@@ -1,0 +1,97 @@
+#include "train/checkpoint.h"
+
+#include <map>
+#include <sstream>
+
+#include "core/atomic_file.h"
+
+namespace troupe::train {
+namespace {
+
+const std::string kFormatName = "troupe.format";
+const std::string kFormatVersion = "troupe.format_version";
+
+std::map<std::string, std::vector<int64_t>> shapes(const torch::nn::Module& module) {
+  std::map<std::string, std::vector<int64_t>> out;
+  for (const auto& p : module.named_parameters()) out[p.key()] = p.value().sizes().vec();
+  for (const auto& b : module.named_buffers()) out[b.key()] = b.value().sizes().vec();
+  return out;
+}
+
+}  // namespace
+
+void write_string(torch::serialize::OutputArchive& archive, const std::string& key, const std::string& value) {
+  archive.write(key, c10::IValue(value));
+}
+
+std::string read_string(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue value;
+  archive.read(key, value);
+  if (!value.isString()) throw Error("'" + key + "' is not a string");
+  return value.toStringRef();
+}
+
+void write_int(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value) {
+  archive.write(key, c10::IValue(value));
+}
+
+int64_t read_int(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue value;
+  archive.read(key, value);
+  if (!value.isInt()) throw Error("'" + key + "' is not an integer");
+  return value.toInt();
+}
+
+void write_format(torch::serialize::OutputArchive& archive, const CheckpointFormat& format) {
+  write_string(archive, kFormatName, format.name);
+  write_int(archive, kFormatVersion, format.version);
+}
+
+void check_format(torch::serialize::InputArchive& archive, const CheckpointFormat& expected) {
+  c10::IValue name;
+  if (!archive.try_read(kFormatName, name) || !name.isString())
+    throw Error("not a Troupe checkpoint (no format stamp); expected a " + expected.name + " checkpoint");
+  if (name.toStringRef() != expected.name)
+    throw Error("is a " + name.toStringRef() + " checkpoint, expected a " + expected.name + " checkpoint");
+  const int64_t version = read_int(archive, kFormatVersion);
+  const std::string versions = " (" + expected.name + " version " + std::to_string(version) + "; this build reads version " +
+                               std::to_string(expected.version) + ")";
+  if (version > expected.version) throw Error("made by a newer Troupe" + versions + ": update Troupe");
+  if (version < expected.version) throw Error("made by an older Troupe" + versions + ": re-train or re-save it");
+}
+
+std::string config_difference(const std::vector<std::pair<std::string, double>>& a,
+                              const std::vector<std::pair<std::string, double>>& b) {
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    if (a[i] == b[i]) continue;
+    std::ostringstream out;
+    out << a[i].first << ": " << a[i].second << " vs " << b[i].second;
+    return out.str();
+  }
+  return a.size() == b.size() ? "" : "a different set of fields";
+}
+
+void write_weights(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module) {
+  torch::serialize::OutputArchive weights;
+  module.save(weights);
+  archive.write(key, weights);
+}
+
+void read_weights(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& module,
+                  const std::string& what) {
+  const auto expected = shapes(module);
+  torch::serialize::InputArchive weights;
+  archive.read(key, weights);
+  module.load(weights);
+  if (shapes(module) != expected) throw Error(what + ": weights do not match the stored config");
+}
+
+void save_checkpoint(const std::string& path, const CheckpointFormat& format,
+                     const std::function<void(torch::serialize::OutputArchive&)>& fill) {
+  torch::serialize::OutputArchive archive;
+  write_format(archive, format);
+  fill(archive);
+  write_path_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
+}
+
+}  // namespace troupe::train

@@ -1,0 +1,120 @@
+#pragma once
+// Checkpoint plumbing shared by every saved model and training run (torch::serialize archives):
+//
+//   * a format name and version stamped into every checkpoint file and checked on load, so an
+//     old build refuses a newer file (and the reverse) with a message instead of garbage;
+//   * config structs written and read field by field through the config's own field visitor,
+//     `visit_config_fields(config, visit)` found by argument-dependent lookup, so saving and
+//     loading cannot drift apart (enums are stored as their integer value);
+//   * module weights loaded with a shape check;
+//   * atomic saves and load errors that name the file.
+#include <torch/torch.h>
+
+#include <functional>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "core/error.h"
+
+namespace troupe::train {
+
+// Every checkpoint file starts with these keys.
+struct CheckpointFormat {
+  std::string name;  // e.g. "troupe-dbn", "troupe-train-motion"
+  int64_t version = 1;
+};
+
+void write_format(torch::serialize::OutputArchive& archive, const CheckpointFormat& format);
+// Throws Error when the archive has no stamp, another format's stamp, or another version
+// ("made by a newer Troupe" / "made by an older Troupe").
+void check_format(torch::serialize::InputArchive& archive, const CheckpointFormat& expected);
+
+// Strings and integers stored as IValues (run metadata: feature set, seed, step).
+void write_string(torch::serialize::OutputArchive& archive, const std::string& key, const std::string& value);
+std::string read_string(torch::serialize::InputArchive& archive, const std::string& key);
+void write_int(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value);
+int64_t read_int(torch::serialize::InputArchive& archive, const std::string& key);
+
+// Every field of `config` as "<prefix><field>", a 0-d tensor.
+template <class Config>
+void write_config(torch::serialize::OutputArchive& archive, const std::string& prefix, const Config& config) {
+  visit_config_fields(config, [&](const char* name, const auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_enum_v<Field>) {
+      archive.write(prefix + name, torch::tensor(static_cast<int64_t>(field)));
+    } else if constexpr (std::is_floating_point_v<Field>) {  // torch::tensor(double) would round to float32
+      archive.write(prefix + name, torch::tensor(field, torch::kFloat64));
+    } else {
+      archive.write(prefix + name, torch::tensor(field));
+    }
+  });
+}
+
+// The inverse of write_config; a missing field throws (c10::Error, turned into troupe::Error
+// by load_checkpoint). The caller validates the values.
+template <class Config>
+Config read_config(torch::serialize::InputArchive& archive, const std::string& prefix) {
+  Config config;
+  visit_config_fields(config, [&](const char* name, auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    torch::Tensor value;
+    archive.read(prefix + name, value);
+    if constexpr (std::is_enum_v<Field>) {
+      field = static_cast<Field>(value.item<int64_t>());
+    } else {
+      field = value.item<Field>();
+    }
+  });
+  return config;
+}
+
+// Every field as (name, value), in visit order: for config.json and for naming the field in
+// which two configs differ. Every field is an integer, a bool, an enum or a double, so a
+// double holds each exactly.
+template <class Config>
+std::vector<std::pair<std::string, double>> config_values(const Config& config) {
+  std::vector<std::pair<std::string, double>> values;
+  visit_config_fields(config, [&](const char* name, const auto& field) {
+    values.emplace_back(name, static_cast<double>(field));
+  });
+  return values;
+}
+
+// "" when a and b are equal field by field, else "<field>: <a> vs <b>" for the first difference.
+std::string config_difference(const std::vector<std::pair<std::string, double>>& a,
+                              const std::vector<std::pair<std::string, double>>& b);
+
+// The module's weights (parameters and buffers) as a nested archive under `key`.
+void write_weights(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module);
+// Loads them into a module built from the stored config. Archive reads replace tensors
+// wholesale, so shapes are compared afterwards: a mismatch throws Error naming `what`.
+void read_weights(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& module,
+                  const std::string& what);
+
+// Stamps the format, lets `fill` write the rest, and writes `path` atomically.
+void save_checkpoint(const std::string& path, const CheckpointFormat& format,
+                     const std::function<void(torch::serialize::OutputArchive&)>& fill);
+
+// Opens `path`, checks its format and returns read(archive). Every failure (unreadable file,
+// wrong format or version, missing key, bad value) throws Error "<path>: <problem>".
+template <class Read>
+auto load_checkpoint(const std::string& path, const CheckpointFormat& format, Read&& read) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error&) {
+    fail_file(path, "not a readable checkpoint (missing, truncated or corrupt)");
+  }
+  try {
+    check_format(archive, format);
+    return read(archive);
+  } catch (const c10::Error& e) {
+    fail_file(path, format.name + " checkpoint: " + e.what_without_backtrace());
+  } catch (const Error& e) {
+    fail_file(path, e.what());
+  }
+}
+
+}  // namespace troupe::train

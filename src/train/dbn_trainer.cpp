@@ -1,0 +1,170 @@
+#include "train/dbn_trainer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "model/dbn/checkpoint.h"
+#include "model/dbn/generate.h"
+#include "model/dbn/losses.h"
+#include "motion/representation.h"
+
+namespace troupe::train {
+namespace {
+
+// Returns `cache` after checking that the config can train on it (valid, same music width,
+// windows long enough), so the constructor checks before anything else reads the cache.
+const data::DatasetCache& fitting_cache(const data::DatasetCache& cache, const dbn::DbnConfig& config) {
+  config.validate();
+  const auto& options = cache.manifest().options;
+  const int64_t music = data::music_dim(options.features);
+  if (config.music_dim != music)
+    throw Error("the DBN config expects " + std::to_string(config.music_dim) + "-d music but the dataset cache has " +
+                std::to_string(music) + "-d features: prepare the cache with the features the config was made for");
+  const int64_t needed = config.window + config.step;
+  if (options.window < needed)
+    throw Error("the DBN config needs windows of W + step = " + std::to_string(needed) +
+                " frames but the dataset cache's windows are " + std::to_string(options.window) +
+                ": prepare the cache with a larger --window (at least " + std::to_string(needed) + ")");
+  return cache;
+}
+
+// Sums over validation batches, divided at the end.
+struct ValidationTotals {
+  double windows = 0, loss = 0, ade = 0, fde = 0;
+  double group_frames = 0, close_frames = 0;  // frames of multi-dancer windows, those with a close pair
+  double min_distance = std::numeric_limits<double>::infinity();
+
+  LossTerms terms() const {
+    LossTerms t{{"loss", loss / windows}, {"ade_m", ade / windows}, {"fde_m", fde / windows}};
+    if (group_frames > 0) {
+      t.emplace_back("min_distance_m", min_distance);
+      t.emplace_back("close_fraction", close_frames / group_frames);
+    }
+    return t;
+  }
+};
+
+// Distances of every dancer pair: (B, C, T, 2) -> (B, pairs, T).
+torch::Tensor pair_distances(const torch::Tensor& positions) {
+  const int64_t C = positions.size(1);
+  const auto pairs = torch::triu_indices(C, C, 1, torch::TensorOptions().dtype(torch::kLong));
+  return (positions.index_select(1, pairs[0]) - positions.index_select(1, pairs[1])).norm(2, -1);
+}
+
+}  // namespace
+
+DbnTrainer::DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options)
+    : cache_(fitting_cache(cache, config)),
+      options_(options),
+      data_(TrainingData::of(cache)),
+      split_(training_split(cache)),
+      sampler_(cache, split_, trainable_counts(cache, split_, config.max_dancers)),
+      validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
+      model_(config),
+      optimizer_(dbn::make_optimizer(model_)) {
+  model_->train();
+}
+
+DbnTrainer::TrajectoryBatch DbnTrainer::trajectories(const std::string& split,
+                                                     const std::vector<int64_t>& windows) const {
+  const data::WindowBatch batch = cache_.batch(split, windows);
+  const auto root = [](const torch::Tensor& motion) {
+    return motion.narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
+  };
+  return {root(data_.normalizer.normalize(batch.motion)), root(batch.motion), batch.music};
+}
+
+double DbnTrainer::learning_rate(int64_t step) const {
+  const auto milestone = static_cast<int64_t>(std::llround(options_.lr_milestone * static_cast<double>(options_.total_steps)));
+  return model_->config().learning_rate * (step >= milestone ? options_.lr_decay : 1.0);
+}
+
+LossTerms DbnTrainer::train_step(int64_t step, std::mt19937_64& rng) {
+  const auto& config = model_->config();
+  const TrajectoryBatch batch = trajectories(split_, sampler_.draw(rng, options_.batch));
+  const int64_t latest_start = batch.normalized.size(2) - config.window - config.step;
+  const int64_t start = std::uniform_int_distribution<int64_t>(0, latest_start)(rng);
+  for (auto& group : optimizer_.param_groups())
+    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate(step));
+  optimizer_.zero_grad();
+  const dbn::DbnLoss loss = dbn::dbn_loss(model_, dbn::window_at(batch.normalized, batch.music, start, config));
+  loss.total.backward();
+  clip_gradients(model_->parameters(), options_.clip_grad_norm);
+  optimizer_.step();
+  return loss.terms();
+}
+
+LossTerms DbnTrainer::validate() {
+  if (validation_.empty()) return {};
+  torch::NoGradGuard no_grad;
+  model_->eval();
+  const auto& config = model_->config();
+  ValidationTotals totals;
+  for (const auto& windows : validation_) {
+    const TrajectoryBatch batch = trajectories("val", windows);
+    const int64_t B = batch.normalized.size(0), C = batch.normalized.size(1), L = batch.normalized.size(2);
+    const int64_t W = config.window;
+    const auto loss = dbn::dbn_loss(model_, dbn::window_at(batch.normalized, batch.music, 0, config));
+    // Seeded with the first W true frames, as the official test; scored on the frames it made.
+    const auto generated = dbn::generate_trajectories(model_, batch.normalized.narrow(2, 0, W), batch.music, L,
+                                                      &data_.normalizer)
+                               .narrow(2, W, L - W);
+    const auto error = (generated - batch.metres.narrow(2, W, L - W)).norm(2, -1);  // (B, C, L - W)
+    totals.windows += static_cast<double>(B);
+    totals.loss += loss.total.item<double>() * static_cast<double>(B);
+    totals.ade += error.mean().item<double>() * static_cast<double>(B);
+    totals.fde += error.select(2, -1).mean().item<double>() * static_cast<double>(B);
+    if (C < 2) continue;
+    const auto distances = pair_distances(generated);  // (B, pairs, L - W)
+    totals.min_distance = std::min(totals.min_distance, distances.min().item<double>());
+    totals.close_frames += (distances < options_.close_distance).any(1).sum().item<double>();
+    totals.group_frames += static_cast<double>(B * (L - W));
+  }
+  model_->train();
+  return totals.terms();
+}
+
+void DbnTrainer::save(torch::serialize::OutputArchive& archive) const {
+  dbn::save_dbn(archive, model_);
+  torch::serialize::OutputArchive optimizer;
+  optimizer_.save(optimizer);
+  archive.write("optimizer", optimizer);
+  data_.save(archive);
+}
+
+void DbnTrainer::load(torch::serialize::InputArchive& archive) {
+  const auto stored = dbn::load_dbn(archive);
+  require_same_config(stored->config(), model_->config(), "DBN");
+  data_.require_same(TrainingData::load(archive));
+  copy_weights(*stored, *model_);
+  torch::serialize::InputArchive optimizer;
+  archive.read("optimizer", optimizer);
+  optimizer_.load(optimizer);
+}
+
+nlohmann::json DbnTrainer::describe() const {
+  return {{"model", "dbn"},
+          {"config", config_json(model_->config())},
+          {"data", cache_json(cache_)},
+          {"split", split_},
+          {"dancer_counts", sampler_.counts()},
+          {"validation_batches", validation_.size()},
+          {"options",
+           {{"batch", options_.batch},
+            {"total_steps", options_.total_steps},
+            {"lr_milestone", options_.lr_milestone},
+            {"lr_decay", options_.lr_decay},
+            {"clip_grad_norm", options_.clip_grad_norm}}}};
+}
+
+TrainedDbn load_trained_dbn(const std::string& checkpoint_path) {
+  return load_checkpoint(checkpoint_path, kDbnRunFormat, [](torch::serialize::InputArchive& archive) {
+    auto model = dbn::load_dbn(archive);
+    model->eval();
+    return TrainedDbn{model, TrainingData::load(archive), read_int(archive, "run.step")};
+  });
+}
+
+}  // namespace troupe::train

@@ -1,0 +1,79 @@
+#pragma once
+// Training the Dance-Beat Navigator on a prepared cache (tcdiff_reference.md §2.4).
+//
+// Each step takes `batch` windows of one dancer count, turns their root x, y (motion channels
+// 4-5, normalized with the cache's 151-d normalizer) into trajectories, cuts one W + step
+// teacher-forcing window at a random offset shared by the batch (as the official trainer
+// does) and takes an AdamW step on L_dbn. The learning rate drops to lr_decay x after
+// lr_milestone of the steps (official: x0.05 after 60k of 800k iterations).
+//
+// Validation on "val" (skipped when the cache has none), per window: the teacher-forced loss,
+// and a roll-out from the first W ground-truth frames to the window's end, smoothed and in
+// metres as generation makes it, against the ground truth of the frames it predicted:
+// ADE / FDE (m), the smallest inter-dancer distance (m) and the fraction of frames with some
+// pair closer than 0.4 m.
+#include <string>
+
+#include "model/dbn/navigator.h"
+#include "train/loop.h"
+
+namespace troupe::train {
+
+constexpr int64_t kDbnRunVersion = 1;
+inline const CheckpointFormat kDbnRunFormat{"troupe-train-dbn", kDbnRunVersion};
+
+struct DbnTrainOptions {
+  int64_t batch = 64;
+  int64_t total_steps = 1000;  // places the LR milestone
+  // The official milestone is at 7.5% of its 800k steps; a short run would then spend almost
+  // all of its steps at the low rate, so the default drops later.
+  double lr_milestone = 0.5;
+  double lr_decay = 0.05;
+  double clip_grad_norm = 0;  // 0: off (the official trainer does not clip)
+  int64_t validation_windows = 64;
+  double close_distance = 0.4;  // metres: closer pairs count as collisions in validation
+};
+
+class DbnTrainer : public Trainee {
+ public:
+  // Throws Error when the config does not fit the cache: another music width, or W + step
+  // longer than the cache's windows.
+  DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options);
+
+  CheckpointFormat checkpoint_format() const override { return kDbnRunFormat; }
+  LossTerms train_step(int64_t step, std::mt19937_64& rng) override;
+  double learning_rate(int64_t step) const override;
+  LossTerms validate() override;
+  void save(torch::serialize::OutputArchive& archive) const override;
+  void load(torch::serialize::InputArchive& archive) override;
+  nlohmann::json describe() const override;
+
+  dbn::DanceBeatNavigator& model() { return model_; }
+
+ private:
+  struct TrajectoryBatch {
+    torch::Tensor normalized;  // (B, C, L, 2) root x, y through the 151-d normalizer
+    torch::Tensor metres;      // (B, C, L, 2) the same, un-normalized
+    torch::Tensor music;       // (B, L, F)
+  };
+  TrajectoryBatch trajectories(const std::string& split, const std::vector<int64_t>& windows) const;
+
+  const data::DatasetCache& cache_;
+  DbnTrainOptions options_;
+  TrainingData data_;
+  std::string split_;
+  WindowSampler sampler_;
+  std::vector<std::vector<int64_t>> validation_;
+  dbn::DanceBeatNavigator model_;
+  torch::optim::AdamW optimizer_;
+};
+
+// What generation needs from a DBN run's checkpoint.
+struct TrainedDbn {
+  dbn::DanceBeatNavigator model;
+  TrainingData data;
+  int64_t steps = 0;
+};
+TrainedDbn load_trained_dbn(const std::string& checkpoint_path);  // errors name the path
+
+}  // namespace troupe::train

@@ -1,0 +1,148 @@
+#pragma once
+// The training loop both trainers share: step timing, logging and checkpoint cadence,
+// validation, resume and progress reports. A trainer supplies one optimizer step, a
+// validation pass and its part of the checkpoint (a Trainee); the loop owns everything else.
+//
+// Files in the output folder OUT:
+//   OUT/config.json      what the run is (model config, data, options), human-readable
+//   OUT/train_log.jsonl  one JSON object per log interval and per validation
+//   OUT/checkpoint.pt    the whole run (written atomically every checkpoint_every steps and at the end)
+//
+// Determinism: before step k the loop seeds torch's generator and the trainer's sampler RNG
+// from (seed, k) alone, so no generator state has to be saved and a resumed run draws exactly
+// what the uninterrupted run would have drawn.
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "audio/features.h"
+#include "data/cache.h"
+#include "motion/normalizer.h"
+#include "train/checkpoint.h"
+
+namespace troupe::train {
+
+// Named scalars, e.g. {"loss", 0.12}, {"recon", 0.05}.
+using LossTerms = std::vector<std::pair<std::string, double>>;
+
+// What the loop needs from a network's trainer.
+class Trainee {
+ public:
+  virtual ~Trainee() = default;
+  virtual CheckpointFormat checkpoint_format() const = 0;
+  // One optimizer step with this step's sampler stream; returns the loss terms.
+  virtual LossTerms train_step(int64_t step, std::mt19937_64& rng) = 0;
+  virtual double learning_rate(int64_t step) const = 0;
+  // Metrics on the validation split; empty when there is none.
+  virtual LossTerms validate() = 0;
+  // The trainer's part of the checkpoint (model, optimizer, data). load throws troupe::Error
+  // when the checkpoint belongs to another config or dataset.
+  virtual void save(torch::serialize::OutputArchive& archive) const = 0;
+  virtual void load(torch::serialize::InputArchive& archive) = 0;
+  // For config.json.
+  virtual nlohmann::json describe() const = 0;
+};
+
+struct LoopOptions {
+  std::string out_dir;
+  int64_t steps = 1000;            // total, counting steps done before a resume
+  int64_t log_every = 50;
+  int64_t checkpoint_every = 500;
+  int64_t validate_every = 500;    // 0: never
+  uint64_t seed = 42;              // ignored on resume: the run keeps the seed it started with
+  bool resume = false;             // continue from OUT/checkpoint.pt (an error when there is none)
+  // After every step: (steps done, total, this step's loss terms).
+  std::function<void(int64_t, int64_t, const LossTerms&)> progress;
+};
+
+struct LoopResult {
+  int64_t first_step = 0;      // 0, or the step the run resumed from
+  int64_t steps = 0;           // total steps done
+  LossTerms last_train, last_validation;
+  double seconds_per_step = 0;  // mean over the steps of this call
+};
+
+std::string checkpoint_path(const std::string& out_dir);  // OUT/checkpoint.pt
+
+// Runs (or resumes) training to options.steps. Errors (unwritable OUT, missing or foreign
+// checkpoint) throw troupe::Error naming the path.
+LoopResult run_training(Trainee& trainee, const LoopOptions& options);
+
+// The data side of a run, kept in its checkpoint so that generation needs only the checkpoint.
+struct TrainingData {
+  motion::Normalizer normalizer;  // 151-d, fitted on the training split
+  audio::FeatureSet features = audio::FeatureSet::kEdge35;
+  int64_t window = 0;       // cache window L, frames
+  std::string fingerprint;  // the cache's, to refuse resuming on other data
+
+  static TrainingData of(const data::DatasetCache& cache);
+  void save(torch::serialize::OutputArchive& archive) const;
+  static TrainingData load(torch::serialize::InputArchive& archive);
+  // Throws Error unless `other` (a checkpoint's) is the same data.
+  void require_same(const TrainingData& other) const;
+};
+
+// Training windows of a split, one dancer count per batch: a count is drawn with probability
+// proportional to its number of windows, then `batch` windows of that count with replacement.
+class WindowSampler {
+ public:
+  // `split` is "train", or "all" for datasets without split lists. `counts` are the dancer
+  // counts to keep; throws Error naming the split when none of them has windows.
+  WindowSampler(const data::DatasetCache& cache, const std::string& split, const std::vector<int64_t>& counts);
+  std::vector<int64_t> draw(std::mt19937_64& rng, int64_t batch) const;  // window indices
+  const std::vector<int64_t>& counts() const { return counts_; }
+
+ private:
+  std::vector<int64_t> counts_;
+  std::vector<std::vector<int64_t>> windows_;  // per count
+  int64_t total_ = 0;
+};
+
+// "train" when the cache has split lists, else "all".
+std::string training_split(const data::DatasetCache& cache);
+// The dancer counts of `split` a model can train on: those in [1, max_dancers] and, when
+// `only` is non-empty, in `only`. Warns (spdlog) about counts it drops.
+std::vector<int64_t> trainable_counts(const data::DatasetCache& cache, const std::string& split, int64_t max_dancers,
+                                      const std::vector<int64_t>& only = {});
+
+// A fixed validation set: up to `max_windows` windows of "val" with the given counts, evenly
+// spread over the split, grouped into batches of one count and at most `batch` windows.
+// Empty when the cache has no "val" split.
+std::vector<std::vector<int64_t>> validation_batches(const data::DatasetCache& cache, const std::vector<int64_t>& counts,
+                                                     int64_t max_windows, int64_t batch);
+
+// config.json pieces: every config field by name, and the cache's options and source.
+template <class Config>
+nlohmann::json config_json(const Config& config) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, value] : config_values(config)) j[name] = value;
+  return j;
+}
+nlohmann::json cache_json(const data::DatasetCache& cache);
+
+// Copies parameters and buffers between two modules of the same architecture (a loaded
+// checkpoint into the live model, whose tensors the optimizer holds).
+void copy_weights(const torch::nn::Module& from, torch::nn::Module& to);
+
+// Throws Error naming the first differing field when a checkpoint's config is not `current`.
+template <class Config>
+void require_same_config(const Config& stored, const Config& current, const std::string& what) {
+  const std::string difference = config_difference(config_values(stored), config_values(current));
+  if (!difference.empty())
+    throw Error("the checkpoint was trained with another " + what + " config (" + difference + " now)");
+}
+
+// Scales the gradients of `parameters` to a total norm of at most max_norm (0: off).
+void clip_gradients(const std::vector<torch::Tensor>& parameters, double max_norm);
+
+// Mean of each term over several evaluations with the same names.
+LossTerms mean_terms(const std::vector<LossTerms>& terms);
+
+}  // namespace troupe::train

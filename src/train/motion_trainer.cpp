@@ -1,0 +1,148 @@
+#include "train/motion_trainer.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "model/tcdiff/checkpoint.h"
+
+namespace troupe::train {
+namespace {
+
+// The config with the cache's window, after checking the music widths agree.
+tcdiff::TcdiffConfig fitted_config(tcdiff::TcdiffConfig config, const data::DatasetCache& cache) {
+  const auto& options = cache.manifest().options;
+  const int64_t music = data::music_dim(options.features);
+  if (config.music_dim != music)
+    throw Error("the motion config expects " + std::to_string(config.music_dim) + "-d music but the dataset cache has " +
+                std::to_string(music) + "-d features: prepare the cache with the features the config was made for");
+  config.window = options.window;
+  return config;
+}
+
+// Paper fusion is built for one count; count-agnostic fusion takes every count it serves.
+std::vector<int64_t> counts_to_train(const tcdiff::TcdiffConfig& config, const data::DatasetCache& cache,
+                                     const std::string& split, const std::vector<int64_t>& only) {
+  if (config.fusion == tcdiff::FusionMode::kCountAgnostic) return trainable_counts(cache, split, config.max_dancers, only);
+  if (cache.windows_with_dancers(split, config.dancers).empty())
+    throw Error("the paper-fusion model is built for " + std::to_string(config.dancers) +
+                " dancers but the dataset cache has no such windows: choose one of its counts with --dancers, or "
+                "use --fusion count-agnostic");
+  return {config.dancers};
+}
+
+AdanOptions adan_with_lr(double lr) {
+  AdanOptions options;
+  options.lr = lr;
+  return options;
+}
+
+LossTerms terms_of(const diffusion::MotionLosses& l) {
+  return {{"loss", l.total.item<double>()},
+          {"simple", l.simple.item<double>()},
+          {"vel", l.velocity.item<double>()},
+          {"rfk", l.rfk.item<double>()},
+          {"contact", l.contact.item<double>()}};
+}
+
+}  // namespace
+
+MotionTrainOptions motion_train_defaults(const std::string& preset) {
+  MotionTrainOptions options;
+  if (preset == "paper") return options;
+  options.lr = preset == "tiny" ? 1e-3 : 4e-4;
+  options.ema_beta = 0.999;
+  return options;
+}
+
+MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::TcdiffConfig& config,
+                             const MotionTrainOptions& options)
+    : cache_(cache),
+      options_(options),
+      data_(TrainingData::of(cache)),
+      split_(training_split(cache)),
+      model_(fitted_config(config, cache)),
+      diffusion_(model_, data_.normalizer),
+      sampler_(cache, split_, counts_to_train(model_->config(), cache, split_, options.dancers)),
+      validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
+      optimizer_(model_->parameters(), adan_with_lr(options.lr)),
+      ema_(*model_, options.ema_beta) {
+  model_->train();
+}
+
+diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const std::vector<int64_t>& windows) {
+  const data::WindowBatch batch = cache_.batch(split, windows);
+  return diffusion_.training_losses(data_.normalizer.normalize(batch.motion), batch.music);
+}
+
+LossTerms MotionTrainer::train_step(int64_t step, std::mt19937_64& rng) {
+  const auto windows = sampler_.draw(rng, options_.batch);
+  optimizer_.zero_grad();
+  const diffusion::MotionLosses loss = losses(split_, windows);
+  loss.total.backward();
+  clip_gradients(model_->parameters(), options_.clip_grad_norm);
+  optimizer_.step();
+  const double k = static_cast<double>(step);
+  ema_.update(*model_, std::min(options_.ema_beta, (1.0 + k) / (10.0 + k)));
+  return terms_of(loss);
+}
+
+LossTerms MotionTrainer::validate() {
+  if (validation_.empty()) return {};
+  torch::NoGradGuard no_grad;
+  model_->eval();
+  std::vector<LossTerms> per_batch;
+  for (const auto& windows : validation_) per_batch.push_back(terms_of(losses("val", windows)));
+  model_->train();
+  return mean_terms(per_batch);
+}
+
+tcdiff::Denoiser MotionTrainer::averaged_model() const {
+  tcdiff::Denoiser averaged(model_->config());
+  ema_.copy_to(*averaged);
+  averaged->eval();
+  return averaged;
+}
+
+void MotionTrainer::save(torch::serialize::OutputArchive& archive) const {
+  tcdiff::save_denoiser(archive, model_);
+  ema_.save(archive);
+  optimizer_.save(archive);
+  data_.save(archive);
+}
+
+void MotionTrainer::load(torch::serialize::InputArchive& archive) {
+  const auto stored = tcdiff::load_denoiser(archive);
+  require_same_config(stored->config(), model_->config(), "motion");
+  data_.require_same(TrainingData::load(archive));
+  copy_weights(*stored, *model_);
+  ema_.load(archive);
+  optimizer_.load(archive);
+}
+
+nlohmann::json MotionTrainer::describe() const {
+  return {{"model", "motion"},
+          {"fusion", tcdiff::fusion_mode_name(model_->config().fusion)},
+          {"config", config_json(model_->config())},
+          {"data", cache_json(cache_)},
+          {"split", split_},
+          {"dancer_counts", sampler_.counts()},
+          {"validation_batches", validation_.size()},
+          {"options",
+           {{"batch", options_.batch},
+            {"lr", options_.lr},
+            {"ema_beta", options_.ema_beta},
+            {"clip_grad_norm", options_.clip_grad_norm}}}};
+}
+
+TrainedMotion load_trained_motion(const std::string& checkpoint_path) {
+  return load_checkpoint(checkpoint_path, kMotionRunFormat, [](torch::serialize::InputArchive& archive) {
+    auto model = tcdiff::load_denoiser(archive);
+    Ema averaged(*model, 0.0);
+    averaged.load(archive);
+    averaged.copy_to(*model);
+    model->eval();
+    return TrainedMotion{model, TrainingData::load(archive), read_int(archive, "run.step")};
+  });
+}
+
+}  // namespace troupe::train

@@ -1,0 +1,180 @@
+// The whole-song pipeline with the bundled model, on a short Troupe-Synth song: shapes and sync,
+// roots on the planned path, spacing, seams between windows, determinism, bad requests.
+#include "generate/pipeline.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "export/motion_file.h"
+#include "generate/output.h"
+#include "generate/report.h"
+#include "synth/music.h"
+
+namespace troupe::generate {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kSongSeconds = 10;
+
+struct TestSong {
+  audio::Audio audio;
+  control::BeatGrid grid;
+};
+
+const TestSong& song() {
+  static const TestSong s = [] {
+    synth::SongSpec spec;
+    spec.bpm = 120;
+    spec.seconds = kSongSeconds;
+    spec.seed = 3;
+    spec.sample_rate = 22050;
+    const synth::Song made = synth::synthesize_song(spec);
+    return TestSong{{made.samples, made.sample_rate}, {made.beat_times, 4, kSongSeconds}};
+  }();
+  return s;
+}
+
+Models& models() {
+  static Models m = [] {
+    torch::set_num_threads(1);
+    return load_models(default_model_dir());
+  }();
+  return m;
+}
+
+constexpr const char* kPlan = R"({"spacing": 1.2, "keyframes": [{"time": 0, "formation": "line"},
+  {"bar": 2, "formation": "v"}], "swaps": [{"dancers": [0, 2], "start": 6.0, "end": 8.5}]})";
+
+GenerateOptions planned(int64_t dancers, uint64_t seed) {
+  GenerateOptions options;
+  options.dancers = dancers;
+  options.seed = seed;
+  options.sampling_steps = 6;
+  options.plan = control::parse_plan(kPlan, "test plan", static_cast<int>(dancers), song().grid);
+  return options;
+}
+
+const Dance& planned_dance() {
+  static const Dance dance = generate_dance(song().audio, "test song", models(), planned(3, 1));
+  return dance;
+}
+
+TEST(Generate, OutputCoversTheSongFrameForFrame) {
+  const Dance& dance = planned_dance();
+  const int64_t frames = static_cast<int64_t>(kSongSeconds * kFps);  // the song is exactly 10 s
+  EXPECT_EQ(dance.poses.sizes(), (std::vector<int64_t>{3, frames, 24, 3}));
+  EXPECT_EQ(dance.trans.sizes(), (std::vector<int64_t>{3, frames, 3}));
+  EXPECT_EQ(dance.joints.sizes(), (std::vector<int64_t>{3, frames, 24, 3}));
+  EXPECT_EQ(dance.contacts.sizes(), (std::vector<int64_t>{3, frames, 4}));
+  EXPECT_TRUE(torch::isfinite(dance.joints).all().item<bool>());
+  EXPECT_EQ(dance.trajectory_source, "plan");
+}
+
+TEST(Generate, RootsFollowThePlannedPathExactlyAndKeepTheirDistance) {
+  const Dance& dance = planned_dance();
+  const auto plan = planned(3, 1).plan;
+  const control::Trajectories paths = control::plan_paths(plan->keyframes, plan->swaps, 300, plan->options);
+  for (int d = 0; d < 3; ++d) {
+    for (int t = 0; t < 300; t += 7) {
+      EXPECT_DOUBLE_EQ(dance.trans[d][t][0].item<double>(), paths.at(d, t).x) << d << " " << t;
+      EXPECT_DOUBLE_EQ(dance.trans[d][t][1].item<double>(), paths.at(d, t).y) << d << " " << t;
+    }
+  }
+  const auto xy = dance.trans.narrow(-1, 0, 2);
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a + 1; b < 3; ++b) EXPECT_GE((xy[a] - xy[b]).norm(2, -1).min().item<double>(), 0.5);
+  }
+}
+
+// Windows start every L/2 frames; the frame after each window's inpainted prefix is where a
+// seam would show.
+TEST(Generate, WindowsJoinWithoutAJumpLargerThanAnyInsideAWindow) {
+  const Dance& dance = planned_dance();
+  const int64_t window = models().motion.data.window, half = window / 2;
+  const auto step = (dance.joints.narrow(1, 1, 299) - dance.joints.narrow(1, 0, 299)).norm(2, -1).amax({0, 2});  // (299,)
+  auto at_seam = torch::zeros({299}, torch::kBool);
+  for (int64_t start = half; start + window <= 300; start += half) at_seam[start + half - 1] = true;
+  at_seam[299 - half] = true;  // the last window ends with the song
+  const double inside = step.masked_select(~at_seam).max().item<double>();
+  EXPECT_LE(step.masked_select(at_seam).max().item<double>(), inside);
+}
+
+TEST(Generate, TheSameSeedGivesTheSameDanceAndAnotherSeedAnother) {
+  const Dance again = generate_dance(song().audio, "test song", models(), planned(3, 1));
+  EXPECT_TRUE(torch::equal(again.poses, planned_dance().poses));
+  const Dance other = generate_dance(song().audio, "test song", models(), planned(3, 2));
+  EXPECT_FALSE(torch::allclose(other.poses, planned_dance().poses));
+}
+
+TEST(Generate, WithoutAPlanTheNavigatorWritesTheTrajectories) {
+  GenerateOptions options;
+  options.dancers = 4;
+  options.sampling_steps = 4;
+  const Dance dance = generate_dance(song().audio, "test song", models(), options);
+  EXPECT_EQ(dance.trajectory_source, "dbn");
+  EXPECT_EQ(dance.requested.sizes(), (std::vector<int64_t>{4, 300, 2}));
+  EXPECT_TRUE(torch::isfinite(dance.requested).all().item<bool>());
+  EXPECT_TRUE(torch::equal(dance.trans.narrow(-1, 0, 2), dance.requested));
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Generate, RequestsTheModelCannotServeAreRefused) {
+  GenerateOptions options;
+  options.dancers = models().max_dancers() + 1;
+  EXPECT_NE(error_of([&] { generate_dance(song().audio, "s", models(), options); }).find("dancers, not"),
+            std::string::npos);
+  audio::Audio short_song = song().audio;
+  short_song.samples.resize(static_cast<size_t>(short_song.sample_rate));  // 1 s
+  options.dancers = 2;
+  EXPECT_NE(error_of([&] { generate_dance(short_song, "short.wav", models(), options); })
+                .find("short.wav: the song lasts 1 s, shorter than one"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { control::parse_plan(kPlan, "plan.json", 2, song().grid); }).find("plan.json"),
+            std::string::npos);  // the swap names dancer 2 of 2
+}
+
+TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {
+  const std::string dir = (fs::temp_directory_path() / ("troupe_generate_out_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  const Dance& dance = planned_dance();
+  ReportContext context{models().id, "test song", 1, 0.5, {15, 30, 45}, {}};
+  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5);
+  for (const char* file : {"motion.npz", "music.wav", "trajectories.json", "report.json", "viewer.html",
+                           "exports/dance.glb", "exports/dance_dancer0.bvh"}) {
+    EXPECT_TRUE(fs::exists(fs::path(dir) / file)) << file;
+  }
+  const exporting::GroupMotion back = exporting::read_group_motion((fs::path(dir) / "motion.npz").string());
+  EXPECT_EQ(back.dancers(), 3);
+  EXPECT_EQ(back.frames(), 300);
+  std::ifstream report_file(fs::path(dir) / "report.json");
+  const auto report = nlohmann::json::parse(report_file);
+  EXPECT_GE(report["group"]["min_root_distance_m"].get<double>(), 0.5);
+  EXPECT_EQ(report["per_dancer"].size(), 3u);
+  EXPECT_EQ(report["group"]["trajectory_error_max_m"].get<double>(), 0.0);
+
+  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5);  // an earlier output is replaced
+  const std::string foreign = dir + "_foreign";
+  fs::create_directories(foreign);
+  std::ofstream(fs::path(foreign) / "notes.txt") << "mine";
+  EXPECT_NE(error_of([&] { write_output(foreign, dance, song().audio, {}, 0.5); }).find("not an earlier Troupe output"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(foreign + ".partial"));
+  fs::remove_all(dir);
+  fs::remove_all(foreign);
+}
+
+}  // namespace
+}  // namespace troupe::generate

@@ -1,0 +1,118 @@
+// Checkpoint plumbing: format stamps and versions, config round trips (both networks), checked
+// weight loading and errors that name the file.
+#include "train/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <unistd.h>
+
+#include "model/dbn/checkpoint.h"
+#include "model/tcdiff/checkpoint.h"
+
+namespace troupe::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("troupe_train_ckpt_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expect_same_weights(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto pa = a.named_parameters(), pb = b.named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
+}
+
+tcdiff::TcdiffConfig tiny_count_agnostic() {
+  auto config = tcdiff::tcdiff_preset("tiny");
+  config.fusion = tcdiff::FusionMode::kCountAgnostic;
+  config.use_footwork_adaptor = false;
+  config.guidance_weight = 3.5;
+  return config;
+}
+
+TEST(CheckpointFormat, NewerAndOlderVersionsAndOtherFormatsAreRefusedNamingTheFile) {
+  const auto path = temp_path("versions.pt");
+  const auto save_with = [&](const CheckpointFormat& format) {
+    save_checkpoint(path, format, [](auto& archive) { dbn::save_dbn(archive, dbn::DanceBeatNavigator(dbn::DbnConfig::tiny())); });
+  };
+  save_with({"troupe-dbn", dbn::kDbnCheckpointVersion + 1});
+  auto message = error_of([&] { dbn::load_dbn(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("made by a newer Troupe"), std::string::npos) << message;
+
+  save_with({"troupe-dbn", dbn::kDbnCheckpointVersion - 1});
+  message = error_of([&] { dbn::load_dbn(path); });
+  EXPECT_NE(message.find("made by an older Troupe"), std::string::npos) << message;
+
+  save_with({"troupe-denoiser", 1});
+  message = error_of([&] { dbn::load_dbn(path); });
+  EXPECT_NE(message.find("is a troupe-denoiser checkpoint"), std::string::npos) << message;
+  fs::remove(path);
+}
+
+TEST(CheckpointFormat, TruncatedAndMissingFilesAreNotReadableCheckpoints) {
+  const auto path = temp_path("truncated.pt");
+  tcdiff::save_denoiser(path, tcdiff::Denoiser(tiny_count_agnostic()));
+  const auto size = fs::file_size(path);
+  fs::resize_file(path, size / 2);
+  auto message = error_of([&] { tcdiff::load_denoiser(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("not a readable checkpoint"), std::string::npos) << message;
+  fs::remove(path);
+  message = error_of([&] { tcdiff::load_denoiser(path); });
+  EXPECT_NE(message.find("not a readable checkpoint"), std::string::npos) << message;
+}
+
+TEST(DenoiserCheckpoint, RoundTripRestoresConfigFusionModeAndWeights) {
+  const auto config = tiny_count_agnostic();
+  torch::manual_seed(5);
+  tcdiff::Denoiser model(config);
+  const auto path = temp_path("denoiser.pt");
+  tcdiff::save_denoiser(path, model);
+  const auto loaded = tcdiff::load_denoiser(path);
+  EXPECT_EQ(config_difference(config_values(loaded->config()), config_values(config)), "");
+  EXPECT_EQ(loaded->config().fusion, tcdiff::FusionMode::kCountAgnostic);
+  EXPECT_FALSE(loaded->config().use_footwork_adaptor);
+  expect_same_weights(*loaded, *model);
+  fs::remove(path);
+}
+
+TEST(DenoiserCheckpoint, WeightsOfAnotherShapeAreRefused) {
+  const auto stored = tiny_count_agnostic();
+  auto narrower = stored;
+  narrower.latent_dim = 16;
+  narrower.context_dim = 16;
+  torch::serialize::OutputArchive out;
+  write_config(out, "denoiser.config.", stored);
+  write_weights(out, "denoiser.weights", *tcdiff::Denoiser(narrower));
+  std::stringstream bytes;
+  out.save_to(bytes);
+  torch::serialize::InputArchive in;
+  in.load_from(bytes);
+  const auto message = error_of([&] { tcdiff::load_denoiser(in); });
+  EXPECT_NE(message.find("weights do not match"), std::string::npos) << message;
+}
+
+TEST(ConfigValues, NameTheFirstDifferingField) {
+  auto a = dbn::DbnConfig::tiny(), b = a;
+  EXPECT_EQ(config_difference(config_values(a), config_values(b)), "");
+  b.hidden = 32;
+  EXPECT_EQ(config_difference(config_values(a), config_values(b)), "hidden: 16 vs 32");
+}
+
+}  // namespace
+}  // namespace troupe::train
