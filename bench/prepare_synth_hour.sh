@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Data benchmark (issue #4): write one hour of Troupe-Synth (120 sequences x 30 s, 2-5 dancers)
 # and prepare it as training would (edge35 features, L 120, stride 15), reporting wall time,
-# peak memory and sizes of each stage. Override with SEQUENCES, SECONDS_EACH, THREADS, WORK.
+# peak memory and sizes of each stage (/usr/bin/time: Debian package `time`). Override with
+# SEQUENCES, SECONDS_EACH, THREADS, WORK.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BIN:-build/troupe}

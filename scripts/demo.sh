@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Fresh machine to the main job: installs the packages, builds, and runs Troupe on its bundled
-# defaults.
+# Fresh machine to the main job: installs the packages, builds, and runs `troupe demo` with the
+# bundled model: a Troupe-Synth song danced by four dancers with a formation plan, written to
+# troupe-demo/ (motion, music, viewer, exports, report).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-build/troupe model info --config paper --dancers 5
-build/troupe skeleton
+build/troupe demo --out troupe-demo

@@ -178,6 +178,15 @@ GroupSequence read_sequence(const std::string& motion_path, const std::string& n
   return GroupSequence{name, motion::yup_to_zup(yup)};
 }
 
+PickleValue float32_array(const torch::Tensor& tensor) {
+  NpyArray array;
+  for (const auto size : tensor.sizes()) array.shape.push_back(static_cast<size_t>(size));
+  const auto flat = tensor.to(torch::kFloat64).contiguous();
+  array.data.assign(flat.data_ptr<double>(), flat.data_ptr<double>() + flat.numel());
+  array.dtype = "<f4";
+  return PickleValue::array(array);
+}
+
 SequenceSize read_sequence_size(const std::string& motion_path) {
   const RawArrays raw = read_raw_arrays(motion_path);
   return SequenceSize{raw.poses.size(0), raw.poses.size(1)};

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "data/pickle.h"
 #include "motion/smpl_motion.h"
 
 namespace troupe::data {
@@ -54,6 +55,9 @@ struct GroupSequence {
 // Throws Error naming the file for a missing key, wrong shapes, a dancer count that disagrees
 // between keys, zero frames, or a non-finite value.
 GroupSequence read_sequence(const std::string& motion_path, const std::string& name);
+
+// A tensor as the float32 NumPy array AIOZ-GDance pickles hold (for writers of the layout).
+PickleValue float32_array(const torch::Tensor& tensor);
 
 // The dancer count and frame count of a motion pickle without converting it (for `data info`).
 struct SequenceSize {

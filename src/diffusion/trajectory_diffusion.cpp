@@ -54,11 +54,10 @@ torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcd
 
 torch::Tensor TrajectoryDiffusion::with_known_prefix(const torch::Tensor& x, const torch::Tensor& known,
                                                      int64_t t) const {
-  if (!known.defined()) return x;
+  if (!known.defined() || t < 0) return x;  // the final x0 is the model's own: callers blend it in
   const auto at_level =
-      t < 0 ? known
-            : q_sample(known, torch::full({known.size(0)}, t, torch::dtype(torch::kLong).device(known.device())),
-                       torch::randn_like(known));
+      q_sample(known, torch::full({known.size(0)}, t, torch::dtype(torch::kLong).device(known.device())),
+               torch::randn_like(known));
   auto out = x.clone();
   out.narrow(2, 0, known.size(2)).copy_(at_level);
   return out;

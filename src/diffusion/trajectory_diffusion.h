@@ -32,8 +32,9 @@ class TrajectoryDiffusion {
 
   // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
   // normalized) exactly. With `known_prefix` (B, C, K, 151, normalized) the first K frames are
-  // inpainted: held at the known frames noised to each step's level, and equal to them at the
-  // end, so consecutive windows of a long dance join without a seam. Uses the global torch
+  // inpainted: held at the known frames noised to each step's level, so the rest continues
+  // them; the returned first K frames are the model's final prediction there, for the caller to
+  // cross-fade with the known ones (consecutive windows of a long dance). Uses the global torch
   // generator: seed it for reproducible results.
   torch::Tensor sample(const torch::Tensor& music, const torch::Tensor& trajectory, const DdimOptions& options,
                        double guidance_weight, const torch::Tensor& known_prefix = {});

@@ -100,6 +100,19 @@ torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string
   return metres[0].to(torch::kFloat64);
 }
 
+// Writes a window's sample (1, C, L, 151) at `start`, cross-fading its first `overlap` frames
+// from what earlier windows wrote (weight 1 -> 0) to the sample's own (0 -> 1): the sample was
+// inpainted from those frames, so the two agree closely and the fade hides what differs.
+void write_window(torch::Tensor& motion, const torch::Tensor& sample, int64_t start, int64_t overlap) {
+  const int64_t window = sample.size(2);
+  if (overlap > 0) {
+    const auto fade = torch::arange(1, overlap + 1, sample.options()).div(overlap + 1).view({1, 1, overlap, 1});
+    const auto earlier = motion.narrow(2, start, overlap);
+    earlier.copy_(earlier * (1 - fade) + sample.narrow(2, 0, overlap) * fade);
+  }
+  motion.narrow(2, start + overlap, window - overlap).copy_(sample.narrow(2, overlap, window - overlap));
+}
+
 // Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres.
 torch::Tensor sample_motion(const audio::Audio& song, const std::string& source, Models& models,
                             const GenerateOptions& options, const torch::Tensor& requested) {
@@ -117,7 +130,7 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
     const auto sample = diffusion.sample(window_music(song, start, features, source), trajectory.narrow(2, start, window),
                                          diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
                                          known);
-    motion.narrow(2, start, window).copy_(sample);
+    write_window(motion, sample, start, generated_until - start);
     generated_until = start + window;
     if (options.progress) options.progress("motion", k + 1, starts.size());
   }

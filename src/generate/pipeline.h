@@ -6,8 +6,9 @@
 //     from a seed formation.
 //  2. Body motion along them by the trajectory-controllable diffusion model, window by window:
 //     windows of L frames every L/2 frames (the last one ending with the song), each window's
-//     first half inpainted from the previous window's second half, so windows join without a
-//     seam; the trajectory is the clean condition, so the roots follow it exactly.
+//     first half inpainted from the previous window's second half and then cross-faded with
+//     it, so windows join without a seam; the trajectory is the clean condition, so the roots
+//     follow it exactly.
 //
 // Every window's music is computed from its own PCM16 slice exactly as training saw it
 // (data/prepare.h window_music_features). Output frames: T = floor(30 · song seconds).

@@ -12,6 +12,6 @@ troupe_warnings(troupe_synth_dance)
 
 # The dataset writer (`troupe synth`): songs, formation plans and dancers into the AIOZ layout.
 add_library(troupe_synth STATIC dataset.cpp)
-target_link_libraries(troupe_synth PUBLIC troupe_synth_dance troupe_control troupe_data nlohmann_json::nlohmann_json)
+target_link_libraries(troupe_synth PUBLIC troupe_synth_dance troupe_control troupe_dataset nlohmann_json::nlohmann_json)
 troupe_use_torch(troupe_synth)
 troupe_warnings(troupe_synth)

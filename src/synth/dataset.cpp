@@ -13,7 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "data/pickle.h"
+#include "data/aioz.h"
 #include "motion/up_axis.h"
 #include "synth/choreography.h"
 #include "synth/music.h"
@@ -169,24 +169,15 @@ GroupMotion dance(const Song& song, const GroupPlan& plan, int dancers, int64_t 
   return group;
 }
 
-data::PickleValue float32_array(const torch::Tensor& tensor) {
-  NpyArray array;
-  for (const auto size : tensor.sizes()) array.shape.push_back(static_cast<size_t>(size));
-  const auto flat = tensor.to(torch::kFloat64).contiguous();
-  array.data.assign(flat.data_ptr<double>(), flat.data_ptr<double>() + flat.numel());
-  array.dtype = "<f4";
-  return data::PickleValue::array(array);
-}
-
 void write_motion(const fs::path& path, const motion::SmplMotion& zup, int64_t frames) {
   const motion::SmplMotion yup = motion::zup_to_yup(zup);
   const int64_t dancers = yup.poses.size(0);
   data::PickleItems meta = {{data::PickleValue::str("orig_start"), data::PickleValue::integer(0)},
                             {data::PickleValue::str("orig_end"), data::PickleValue::integer(frames)}};
   data::PickleItems items = {
-      {data::PickleValue::str("smpl_poses"), float32_array(yup.poses.reshape({dancers, frames, 72}))},
-      {data::PickleValue::str("root_trans"), float32_array(yup.trans)},
-      {data::PickleValue::str("smpl_betas"), float32_array(torch::zeros({dancers, 10}))},
+      {data::PickleValue::str("smpl_poses"), data::float32_array(yup.poses.reshape({dancers, frames, 72}))},
+      {data::PickleValue::str("root_trans"), data::float32_array(yup.trans)},
+      {data::PickleValue::str("smpl_betas"), data::float32_array(torch::zeros({dancers, 10}))},
       {data::PickleValue::str("meta"), data::PickleValue::dict(meta)}};
   data::write_pickle(path.string(), data::PickleValue::dict(items));
 }

@@ -1,4 +1,5 @@
 // The AIOZ-GDance reader: folder variants, split lists, the Y-up -> Z-up conversion and bad files.
+#include "common/error_of.h"
 #include "data/aioz.h"
 
 #include <gtest/gtest.h>
@@ -11,14 +12,7 @@ namespace {
 
 using testing::TempDir;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(AiozLayout, FindsFoldersSplitsAndMusic) {
   TempDir dir("layout");
@@ -83,9 +77,9 @@ TEST(AiozRead, SixtyNineValuePosesTakeTheRootFromSmplOrients) {
   TempDir dir("orients");
   const auto m = testing::yup_motion(2, 6);
   PickleItems items;
-  items.emplace_back(PickleValue::str("smpl_poses"), testing::float32_array(m.poses.narrow(2, 3, 69)));
-  items.emplace_back(PickleValue::str("smpl_orients"), testing::float32_array(m.poses.narrow(2, 0, 3)));
-  items.emplace_back(PickleValue::str("root_trans"), testing::float32_array(m.trans));
+  items.emplace_back(PickleValue::str("smpl_poses"), float32_array(m.poses.narrow(2, 3, 69)));
+  items.emplace_back(PickleValue::str("smpl_orients"), float32_array(m.poses.narrow(2, 0, 3)));
+  items.emplace_back(PickleValue::str("root_trans"), float32_array(m.trans));
   write_pickle((dir / "s.pkl").string(), PickleValue::dict(items));
   const GroupSequence joined = read_sequence((dir / "s.pkl").string(), "s");
   testing::write_motion_pickle(dir / "full.pkl", m);
@@ -107,19 +101,19 @@ TEST(AiozRead, BadFilesGiveErrorsNamingTheFile) {
     EXPECT_NE(message.find(path), std::string::npos) << message;
     EXPECT_NE(message.find(problem), std::string::npos) << message;
   };
-  write({{"smpl_poses", testing::float32_array(m.poses)}});
+  write({{"smpl_poses", float32_array(m.poses)}});
   expect("no root_trans or pos key");
-  write({{"smpl_poses", testing::float32_array(m.poses.narrow(2, 0, 70))}, {"root_trans", testing::float32_array(m.trans)}});
+  write({{"smpl_poses", float32_array(m.poses.narrow(2, 0, 70))}, {"root_trans", float32_array(m.trans)}});
   expect("smpl_poses has shape (2, 6, 70)");
-  write({{"smpl_poses", testing::float32_array(m.poses)}, {"root_trans", testing::float32_array(m.trans.narrow(0, 0, 1))}});
+  write({{"smpl_poses", float32_array(m.poses)}, {"root_trans", float32_array(m.trans.narrow(0, 0, 1))}});
   expect("smpl_poses has 2 dancers x 6 frames but root_trans has 1 x 6");
   auto poses = m.poses.clone();
   poses[1][4][7] = std::nan("");
-  write({{"smpl_poses", testing::float32_array(poses)}, {"root_trans", testing::float32_array(m.trans)}});
+  write({{"smpl_poses", float32_array(poses)}, {"root_trans", float32_array(m.trans)}});
   expect("smpl_poses holds NaN");
-  write({{"smpl_poses", PickleValue::str("oops")}, {"root_trans", testing::float32_array(m.trans)}});
+  write({{"smpl_poses", PickleValue::str("oops")}, {"root_trans", float32_array(m.trans)}});
   expect("smpl_poses is a str");
-  const std::string whole = pickle_bytes(PickleValue::dict({{PickleValue::str("root_trans"), testing::float32_array(m.trans)}}));
+  const std::string whole = pickle_bytes(PickleValue::dict({{PickleValue::str("root_trans"), float32_array(m.trans)}}));
   std::ofstream(path, std::ios::binary) << whole.substr(0, whole.size() / 2);
   expect("");  // truncated: the pickle reader's error, still naming the file
 }
@@ -128,8 +122,8 @@ TEST(AiozRead, TcdiffSplitCopiesUseQAndPos) {
   TempDir dir("qpos");
   const auto m = testing::yup_motion(3, 6);
   PickleItems items;
-  items.emplace_back(PickleValue::str("q"), testing::float32_array(m.poses));
-  items.emplace_back(PickleValue::str("pos"), testing::float32_array(m.trans));
+  items.emplace_back(PickleValue::str("q"), float32_array(m.poses));
+  items.emplace_back(PickleValue::str("pos"), float32_array(m.trans));
   write_pickle((dir / "s.pkl").string(), PickleValue::dict(items));
   EXPECT_EQ(read_sequence_size((dir / "s.pkl").string()).dancers, 3);
   EXPECT_EQ(read_sequence_size((dir / "s.pkl").string()).frames, 6);

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "data/pickle.h"
+#include "data/aioz.h"
 
 namespace troupe::testing {
 
@@ -33,14 +33,7 @@ class TempDir {
   fs::path path_;
 };
 
-inline data::PickleValue float32_array(const torch::Tensor& t) {
-  NpyArray array;
-  for (const auto size : t.sizes()) array.shape.push_back(static_cast<size_t>(size));
-  const auto flat = t.to(torch::kFloat64).contiguous();
-  array.data.assign(flat.data_ptr<double>(), flat.data_ptr<double>() + flat.numel());
-  array.dtype = "<f4";
-  return data::PickleValue::array(array);
-}
+using data::float32_array;
 
 // Y-up motion of `dancers` dancers for `frames` frames: gentle joint swings and roots walking
 // on circles 1.5 m apart, pelvis 0.9 m above the floor. Different `seed`s give other motions.

@@ -1,5 +1,6 @@
 // Preparation and the cache: window counts, stored values against the source data computed
 // directly, the normalizer, stale and damaged caches, resuming, and bad sequences.
+#include "common/error_of.h"
 #include "data/prepare.h"
 
 #include <gtest/gtest.h>
@@ -16,14 +17,7 @@ namespace {
 using testing::TempDir;
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 PrepareOptions one_second_windows() {
   PrepareOptions options;

@@ -1,5 +1,6 @@
 // The whole-song pipeline with the bundled model, on a short Troupe-Synth song: shapes and sync,
 // roots on the planned path, spacing, seams between windows, determinism, bad requests.
+#include "common/error_of.h"
 #include "generate/pipeline.h"
 
 #include <gtest/gtest.h>
@@ -122,14 +123,7 @@ TEST(Generate, WithoutAPlanTheNavigatorWritesTheTrajectories) {
   EXPECT_TRUE(torch::equal(dance.trans.narrow(-1, 0, 2), dance.requested));
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(Generate, RequestsTheModelCannotServeAreRefused) {
   GenerateOptions options;

@@ -1,5 +1,6 @@
 // Checkpoint plumbing: format stamps and versions, config round trips (both networks), checked
 // weight loading and errors that name the file.
+#include "common/error_of.h"
 #include "train/checkpoint.h"
 
 #include <gtest/gtest.h>
@@ -21,14 +22,7 @@ std::string temp_path(const std::string& name) {
   return (fs::temp_directory_path() / ("troupe_train_ckpt_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 void expect_same_weights(const torch::nn::Module& a, const torch::nn::Module& b) {
   const auto pa = a.named_parameters(), pb = b.named_parameters();

@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 
+#include "common/error_of.h"
 #include "../dataset/dataset_test_util.h"
 #include "data/prepare.h"
 #include "model/dbn/checkpoint.h"
@@ -20,14 +21,7 @@ namespace {
 using testing::TempDir;
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 void expect_contains(const std::string& text, const std::string& part) {
   EXPECT_NE(text.find(part), std::string::npos) << "'" << part << "' not in: " << text;
