@@ -50,12 +50,6 @@ std::string read_model_id(const std::string& dir) {
 const train::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};
 const train::CheckpointFormat kMotionFile{"troupe-model-motion", kModelVersion};
 
-nlohmann::json config_json(const std::vector<std::pair<std::string, double>>& values) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [name, value] : values) j[name] = value;
-  return j;
-}
-
 train::TrainedDbn load_dbn_file(const std::string& path) {
   return train::load_checkpoint(path, kDbnFile, [](torch::serialize::InputArchive& archive) {
     return train::TrainedDbn{dbn::load_dbn(archive), train::TrainingData::load(archive),
@@ -104,9 +98,9 @@ void pack_models(const std::string& dbn_run_checkpoint, const std::string& motio
   nlohmann::json full_card = card;
   full_card["features"] = navigator.data.features == audio::FeatureSet::kEdge35 ? "edge35" : "bailando438";
   full_card["window"] = navigator.data.window;
-  full_card["dbn"] = {{"steps", navigator.steps}, {"config", config_json(train::config_values(navigator.model->config()))}};
+  full_card["dbn"] = {{"steps", navigator.steps}, {"config", train::config_json(navigator.model->config())}};
   full_card["motion"] = {{"steps", denoiser.steps},
-                         {"config", config_json(train::config_values(denoiser.model->config()))}};
+                         {"config", train::config_json(denoiser.model->config())}};
   const nlohmann::json description = {
       {"format", kModelFormat}, {"version", kModelVersion}, {"id", id}, {"card", full_card}};
   write_file_atomically((fs::path(out_dir) / "model.json").string(),
