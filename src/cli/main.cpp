@@ -41,9 +41,11 @@ int main(int argc, char** argv) {
   // In the order `troupe --help` lists them: the product first, then data and training, then tools.
   troupe::cli::add_demo_command(app, global);
   troupe::cli::add_generate_command(app, global);
+  troupe::cli::add_trajectories_command(app, global);
   troupe::cli::add_synth_command(app, global);
   troupe::cli::add_data_command(app, global);
   troupe::cli::add_train_command(app, global);
+  troupe::cli::add_eval_command(app, global);
   troupe::cli::add_export_command(app, global);
   troupe::cli::add_view_command(app, global);
   troupe::cli::add_features_command(app, global);

@@ -5,3 +5,11 @@ add_library(troupe_eval STATIC
 target_link_libraries(troupe_eval PUBLIC troupe_motion nlohmann_json::nlohmann_json)
 troupe_use_torch(troupe_eval)
 troupe_warnings(troupe_eval)
+
+# `troupe eval`'s inputs and report: clips from generate outputs, datasets and caches, scored
+# overall and per dancer count. Its own library so that the metrics stay free of file formats
+# (troupe_generate links troupe_eval).
+add_library(troupe_eval_clips STATIC clips.cpp clip_report.cpp)
+target_link_libraries(troupe_eval_clips PUBLIC troupe_eval troupe_export troupe_dataset troupe_audio)
+troupe_use_torch(troupe_eval_clips)
+troupe_warnings(troupe_eval_clips)

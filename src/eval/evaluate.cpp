@@ -36,26 +36,37 @@ void validate(const GroupClip& clip, const std::string& what) {
 }
 
 // Windows of chunk_frames every chunk_stride frames (a shorter clip is one window), after the
-// optional cap; chunk_frames = 0 keeps whole clips.
-std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol& p, int64_t max_frames,
-                             const std::string& what) {
+// cap on generated clips; chunk_frames = 0 keeps whole clips.
+struct Windows {
+  int64_t frames = 0;  // after the cap
+  int64_t length = 0, stride = 0;
+};
+
+Windows windows_of(int64_t frames, const Protocol& p, bool generated) {
+  Windows w;
+  const bool capped = generated && p.generated_max_frames > 0;
+  w.frames = capped ? std::min(frames, p.generated_max_frames) : frames;
+  w.length = p.chunk_frames > 0 ? std::min(p.chunk_frames, w.frames) : w.frames;
+  w.stride = p.chunk_stride > 0 ? p.chunk_stride : w.length;
+  return w;
+}
+
+std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol& p, bool generated) {
+  const std::string what = generated ? "generated" : "reference";
   std::vector<Chunk> chunks;
   for (size_t i = 0; i < clips.size(); ++i) {
     const auto& clip = clips[i];
     validate(clip, what + " clip " + std::to_string(i));
-    int64_t T = clip.joints.size(1);
-    if (max_frames > 0) T = std::min(T, max_frames);
-    const int64_t length = p.chunk_frames > 0 ? std::min(p.chunk_frames, T) : T;
-    const int64_t stride = p.chunk_stride > 0 ? p.chunk_stride : length;
-    const auto beats = beat_frames(clip.music_beat_times, p.fps, T);
-    for (int64_t start = 0; start + length <= T; start += stride) {
+    const Windows w = windows_of(clip.joints.size(1), p, generated);
+    const auto beats = beat_frames(clip.music_beat_times, p.fps, w.frames);
+    for (int64_t start = 0; start + w.length <= w.frames; start += w.stride) {
+      const auto frames = Slice(start, start + w.length);
       Chunk c;
-      c.joints = clip.joints.index({Slice(), Slice(start, start + length)}).to(torch::kFloat64);
+      c.joints = clip.joints.index({Slice(), frames}).to(torch::kFloat64);
       c.has_music = !clip.music_beat_times.empty();
       for (int64_t b : beats)
-        if (b >= start && b < start + length) c.beats.push_back(b - start);
-      if (clip.requested_trajectory.defined())
-        c.trajectory = clip.requested_trajectory.index({Slice(), Slice(start, start + length)});
+        if (b >= start && b < start + w.length) c.beats.push_back(b - start);
+      if (clip.requested_trajectory.defined()) c.trajectory = clip.requested_trajectory.index({Slice(), frames});
       chunks.push_back(std::move(c));
     }
   }
@@ -198,11 +209,16 @@ json physical_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
 
 }  // namespace
 
+int64_t scored_windows(int64_t frames, const Protocol& protocol, bool generated) {
+  const Windows w = windows_of(frames, protocol, generated);
+  return w.length > 0 ? (w.frames - w.length) / w.stride + 1 : 0;
+}
+
 json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupClip>& reference,
               const Protocol& protocol) {
   torch::NoGradGuard no_grad;
-  const auto gen = chunks_of(generated, protocol, protocol.generated_max_frames, "generated");
-  const auto ref = chunks_of(reference, protocol, 0, "reference");
+  const auto gen = chunks_of(generated, protocol, true);
+  const auto ref = chunks_of(reference, protocol, false);
   if (gen.size() < 2 || ref.size() < 2)
     throw Error("evaluate: needs at least 2 generated and 2 reference clips (after chunking)");
   const auto gen_kinetic = dancer_kinetic_features(gen, protocol);

@@ -17,6 +17,10 @@ struct GroupClip {
   torch::Tensor requested_trajectory;    // (C, T, 2) pelvis x-y asked for; undefined: none
 };
 
+// How many windows (samples of the group metrics) the protocol scores in a clip of `frames`
+// frames: generated clips are capped first (Bailando's 20 s), every clip gives at least one.
+int64_t scored_windows(int64_t frames, const Protocol& protocol, bool generated);
+
 // Single-dancer metrics pool every dancer of every (chunked) clip; group metrics take one sample
 // per chunk. Beat alignment and formation fidelity skip clips without music or trajectory.
 // Throws troupe::Error for malformed clips or fewer than 2 generated or reference samples.

@@ -71,8 +71,8 @@ std::vector<std::string> write_format(Format format, const GroupMotion& motion, 
       write_group_motion((dir / (name + ".npz")).string(), motion);
       return {name + ".npz"};
     case Format::kCsv:
-      write_trajectories_csv((dir / (name + "_trajectories.csv")).string(), motion);
-      write_trajectories_json((dir / (name + "_trajectories.json")).string(), motion);
+      write_trajectories_csv((dir / (name + "_trajectories.csv")).string(), motion.smpl.trans, motion.fps);
+      write_trajectories_json((dir / (name + "_trajectories.json")).string(), motion.smpl.trans, motion.fps);
       return {name + "_trajectories.csv", name + "_trajectories.json"};
   }
   return {};

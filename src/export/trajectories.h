@@ -6,12 +6,13 @@
 //   JSON  {"fps", "units": "m", "up": "z", "frames", "dancers": [{"dancer", "x": [...], "y": [...]}]}
 #include <string>
 
-#include "export/motion_file.h"
+#include <torch/torch.h>
 
 namespace troupe::exporting {
 
-// Both write atomically and throw Error naming `path`.
-void write_trajectories_csv(const std::string& path, const GroupMotion& motion);
-void write_trajectories_json(const std::string& path, const GroupMotion& motion);
+// `floor` is (C, T, >= 2): x, y (metres) of every dancer's root per frame, e.g. a motion's
+// trans. Both write atomically and throw Error naming `path`.
+void write_trajectories_csv(const std::string& path, const torch::Tensor& floor, double fps);
+void write_trajectories_json(const std::string& path, const torch::Tensor& floor, double fps);
 
 }  // namespace troupe::exporting

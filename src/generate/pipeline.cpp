@@ -57,6 +57,14 @@ torch::Tensor song_music_track(const audio::Audio& song, int64_t frames, const d
   return track;
 }
 
+void check_overlap(const Models& models, int64_t overlap) {
+  const int64_t window = models.motion.data.window;
+  if (overlap < 1 || overlap >= window) {
+    throw Error("a window overlap of " + std::to_string(overlap) + " frames is outside 1 .. " +
+                std::to_string(window - 1) + " (the model's windows are " + std::to_string(window) + " frames)");
+  }
+}
+
 void check_dancers(const Models& models, int64_t dancers) {
   if (dancers < models.min_dancers() || dancers > models.max_dancers()) {
     std::ostringstream problem;
@@ -96,7 +104,8 @@ torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string
   const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
   const auto music = song_music_track(song, frames, feature_options(models), source);
   const auto metres = dbn::generate_trajectories(models.dbn.model, xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32),
-                                                 music, frames, &normalizer);
+                                                 music, frames, &normalizer,
+                                                 &options.floor_limits);
   return metres[0].to(torch::kFloat64);
 }
 
@@ -122,7 +131,7 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
   const auto trajectory = xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0);  // (1, C, T, 2)
   diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer);
   auto motion = torch::zeros({1, options.dancers, frames, motion::kFrameDim}, torch::kFloat32);
-  const std::vector<int64_t> starts = covering_starts(frames, window, std::max<int64_t>(1, window / 2));
+  const std::vector<int64_t> starts = covering_starts(frames, window, window - options.overlap_frames);
   int64_t generated_until = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
     const int64_t start = starts[k];
@@ -151,17 +160,23 @@ int64_t song_frames(const audio::Audio& song, int64_t window, const std::string&
   return frames;
 }
 
-Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
-                     const GenerateOptions& options) {
+torch::Tensor floor_trajectories(const audio::Audio& song, const std::string& source, Models& models,
+                                 const GenerateOptions& options) {
   check_dancers(models, options.dancers);
   const int64_t frames = song_frames(song, models.motion.data.window, source);
+  return options.plan ? planned_trajectories(*options.plan, options.dancers, frames)
+                      : navigator_trajectories(song, source, models, options, frames);
+}
+
+Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
+                     const GenerateOptions& options) {
+  check_overlap(models, options.overlap_frames);
   torch::manual_seed(options.seed);
   Dance dance;
 
   auto start = Clock::now();
   dance.trajectory_source = options.plan ? "plan" : "dbn";
-  dance.requested = options.plan ? planned_trajectories(*options.plan, options.dancers, frames)
-                                 : navigator_trajectories(song, source, models, options, frames);
+  dance.requested = floor_trajectories(song, source, models, options);
   dance.seconds["trajectories"] = seconds_since(start);
   if (options.progress) options.progress("trajectories", 1, 1);
 

@@ -5,10 +5,10 @@
 //     the path planner (control/), or from the Dance-Beat Navigator rolled out over the song
 //     from a seed formation.
 //  2. Body motion along them by the trajectory-controllable diffusion model, window by window:
-//     windows of L frames every L/2 frames (the last one ending with the song), each window's
-//     first half inpainted from the previous window's second half and then cross-faded with
-//     it, so windows join without a seam; the trajectory is the clean condition, so the roots
-//     follow it exactly.
+//     windows of L frames overlapping by `overlap_frames` (the last one ending with the song),
+//     each window's overlap inpainted from the previous window's last frames and then
+//     cross-faded with them, so windows join without a seam; the trajectory is the clean
+//     condition, so the roots follow it exactly.
 //
 // Every window's music is computed from its own PCM16 slice exactly as training saw it
 // (data/prepare.h window_music_features). Output frames: T = floor(30 · song seconds).
@@ -22,6 +22,7 @@
 #include "audio/decode.h"
 #include "control/plan.h"
 #include "generate/models.h"
+#include "model/dbn/floor_limits.h"
 
 namespace troupe::generate {
 
@@ -30,11 +31,18 @@ constexpr double kFps = 30.0;
 struct GenerateOptions {
   int64_t dancers = 4;
   uint64_t seed = 0;
-  int64_t sampling_steps = 50;  // DDIM steps per window
+  // DDIM steps per window. With the bundled model 20 steps dance as well as 50 (foot skate,
+  // beat alignment and PFC within 4 %, docs/generate.md) in 40 % of the time.
+  int64_t sampling_steps = 20;
   double guidance_weight = 2.0;
+  // Frames each window shares with the previous one. Inpainting makes a window continue what
+  // came before, so a quarter of a 4-s window joins as smoothly as EDGE's half overlap and
+  // needs a third fewer windows (EDGE's half overlap is 60 here). 1 .. L-1.
+  int64_t overlap_frames = 30;
   std::optional<control::FormationPlan> plan;  // stage 1 by the planner instead of the DBN
   std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
   double seed_spacing = 1.2;
+  dbn::FloorLimits floor_limits;  // the DBN's trajectories keep to them (a plan has its own)
   // (stage, done, total): "trajectories" once, "motion" per window.
   std::function<void(const std::string&, size_t, size_t)> progress;
 };
@@ -53,8 +61,12 @@ struct Dance {
 // The song's motion frame count, and the error for songs shorter than one window.
 int64_t song_frames(const audio::Audio& song, int64_t window, const std::string& source);
 
+// Stage 1 alone: (C, T, 2) metres, T = song_frames. Throws Error as generate_dance does.
+torch::Tensor floor_trajectories(const audio::Audio& song, const std::string& source, Models& models,
+                                 const GenerateOptions& options);
+
 // Runs both stages. Throws Error for a dancer count the models cannot serve, a plan for another
-// count, or a song shorter than one window. Deterministic for a given seed on one machine.
+// count, an overlap outside 1 .. L-1, or a song shorter than one window. Deterministic for a given seed on one machine.
 Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
                      const GenerateOptions& options);
 

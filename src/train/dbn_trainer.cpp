@@ -89,7 +89,11 @@ LossTerms DbnTrainer::train_step(int64_t step, std::mt19937_64& rng) {
   for (auto& group : optimizer_.param_groups())
     static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate(step));
   optimizer_.zero_grad();
-  const dbn::DbnLoss loss = dbn::dbn_loss(model_, dbn::window_at(batch.normalized, batch.music, start, config));
+  dbn::DbnWindow window = dbn::window_at(batch.normalized, batch.music, start, config);
+  if (options_.input_noise > 0) {
+    window.trajectories = window.trajectories + options_.input_noise * torch::randn_like(window.trajectories);
+  }
+  const dbn::DbnLoss loss = dbn::dbn_loss(model_, window);
   loss.total.backward();
   clip_gradients(model_->parameters(), options_.clip_grad_norm);
   optimizer_.step();
@@ -156,7 +160,8 @@ nlohmann::json DbnTrainer::describe() const {
             {"total_steps", options_.total_steps},
             {"lr_milestone", options_.lr_milestone},
             {"lr_decay", options_.lr_decay},
-            {"clip_grad_norm", options_.clip_grad_norm}}}};
+            {"clip_grad_norm", options_.clip_grad_norm},
+            {"input_noise", options_.input_noise}}}};
 }
 
 TrainedDbn load_trained_dbn(const std::string& checkpoint_path) {

@@ -30,6 +30,10 @@ struct DbnTrainOptions {
   double lr_milestone = 0.5;
   double lr_decay = 0.05;
   double clip_grad_norm = 0;  // 0: off (the official trainer does not clip)
+  // Std of Gaussian noise added to the input trajectories (normalized units), not to the
+  // targets: the roll-out feeds on its own imperfect output, so the model should learn to
+  // steer back from positions slightly off the data. 0: off (the official trainer).
+  double input_noise = 0;
   int64_t validation_windows = 64;
   double close_distance = 0.4;  // metres: closer pairs count as collisions in validation
 };

@@ -1,37 +1,18 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
-
-#include "core/npy.h"
-
-#include <array>
-#include <cstdio>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
+
+#include "common/run_troupe.h"
+#include "core/npy.h"
 
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
-Result run_troupe(const std::string& args) {
-  const std::string command = std::string(TROUPE_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using troupe::testing::contains;
+using troupe::testing::run_troupe;
 
 TEST(Cli, HelpListsTheSubcommands) {
   const auto r = run_troupe("--help");
@@ -219,6 +200,33 @@ TEST(Cli, GenerateErrorsNameTheProblemAndWriteNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
   std::filesystem::remove(plan);
+}
+
+}  // namespace
+
+namespace {
+
+// Stage 1 alone: the navigator's paths for a whole song, as JSON or CSV, held to the limits.
+TEST(Cli, TrajectoriesWritesEveryDancersPathWithinTheLimits) {
+  const auto out = temp_path("troupe_cli_trajectories_" + std::to_string(::getpid()) + ".json");
+  std::filesystem::remove(out);
+  auto r = run_troupe("--threads 1 trajectories " + golden_wav("mix") + " --dancers 3 --min-distance 0.8 --out " + out +
+                      " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(r.output);
+  EXPECT_GE(summary["min_root_distance_m"].get<double>(), 0.8 - 1e-4);
+  EXPECT_LE(summary["max_speed_mps"].get<double>(), 2.5 + 1e-4);
+  std::ifstream file(out);
+  const auto paths = nlohmann::json::parse(file);
+  EXPECT_EQ(paths["dancers"].size(), 3u);
+  EXPECT_EQ(paths["frames"].get<int>(), 150);  // the 5-s golden mix at 30 fps
+  EXPECT_EQ(paths["dancers"][2]["x"].size(), 150u);
+  std::filesystem::remove(out);
+
+  r = run_troupe("trajectories " + golden_wav("mix") + " --dancers 3 --out " + temp_path("paths.txt"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "must end in .json or .csv")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(temp_path("paths.txt")));
 }
 
 }  // namespace

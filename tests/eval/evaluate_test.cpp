@@ -79,5 +79,22 @@ TEST(Evaluate, CleanProtocolCutsWindowsAndBadInputIsRejected) {
   EXPECT_THROW(evaluate(broken, longer, protocol_named("gcd")), Error);
 }
 
+TEST(Evaluate, ScoredWindowsCountTheChunksEvaluateScores) {
+  const auto clean = protocol_named("clean"), bailando = protocol_named("bailando");
+  // clean: 150-frame windows every 150 frames; a shorter clip is one window.
+  EXPECT_EQ(scored_windows(149, clean, true), 1);
+  EXPECT_EQ(scored_windows(299, clean, false), 1);
+  EXPECT_EQ(scored_windows(300, clean, true), 2);
+  // Bailando scores whole clips, generated ones cut to 20 s first.
+  EXPECT_EQ(scored_windows(5000, bailando, true), 1);
+  EXPECT_EQ(scored_windows(5000, bailando, false), 1);
+  auto longer = clips(2, 60);
+  longer[0].joints = torch::cat({longer[0].joints, longer[0].joints, longer[0].joints}, 1);  // 480 frames
+  longer[0].requested_trajectory = torch::Tensor();
+  const auto report = evaluate(longer, longer, clean);
+  EXPECT_EQ(scored_windows(480, clean, true), 3);  // starts 0, 150, 300
+  EXPECT_EQ(report["counts"]["generated_chunks"].get<int64_t>(), 3 + scored_windows(160, clean, true));
+}
+
 }  // namespace
 }  // namespace troupe::eval

@@ -6,3 +6,10 @@ target_compile_definitions(troupe_export_tests PRIVATE
   TROUPE_EXPORT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" TROUPE_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools"
   TROUPE_BINARY="$<TARGET_FILE:troupe>")
 add_dependencies(troupe_export_tests troupe)
+
+# The GLB and BVH as three.js's GLTFLoader and BVHLoader read them in headless Chromium (skipped
+# when Chromium is not installed).
+add_test(NAME export_three_loaders_in_chromium
+  COMMAND ${TROUPE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/three_loaders_test.mjs
+    --troupe $<TARGET_FILE:troupe> --work ${CMAKE_CURRENT_BINARY_DIR}/three_loaders_test)
+set_tests_properties(export_three_loaders_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

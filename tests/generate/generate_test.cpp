@@ -92,15 +92,16 @@ TEST(Generate, RootsFollowThePlannedPathExactlyAndKeepTheirDistance) {
   }
 }
 
-// Windows start every L/2 frames; the frame after each window's inpainted prefix is where a
-// seam would show.
+// Windows start every L - overlap frames; the frame after each window's inpainted prefix is
+// where a seam would show.
 TEST(Generate, WindowsJoinWithoutAJumpLargerThanAnyInsideAWindow) {
   const Dance& dance = planned_dance();
-  const int64_t window = models().motion.data.window, half = window / 2;
+  const int64_t window = models().motion.data.window, overlap = GenerateOptions{}.overlap_frames;
+  const int64_t stride = window - overlap;
   const auto step = (dance.joints.narrow(1, 1, 299) - dance.joints.narrow(1, 0, 299)).norm(2, -1).amax({0, 2});  // (299,)
   auto at_seam = torch::zeros({299}, torch::kBool);
-  for (int64_t start = half; start + window <= 300; start += half) at_seam[start + half - 1] = true;
-  at_seam[299 - half] = true;  // the last window ends with the song
+  for (int64_t start = stride; start + window <= 300; start += stride) at_seam[start + overlap - 1] = true;
+  at_seam[300 - window + overlap - 1] = true;  // the last window ends with the song
   const double inside = step.masked_select(~at_seam).max().item<double>();
   EXPECT_LE(step.masked_select(at_seam).max().item<double>(), inside);
 }
@@ -123,6 +124,19 @@ TEST(Generate, WithoutAPlanTheNavigatorWritesTheTrajectories) {
   EXPECT_TRUE(torch::equal(dance.trans.narrow(-1, 0, 2), dance.requested));
 }
 
+// The navigator's paths keep to the floor limits, which the bundled DBN's raw roll-out does not.
+TEST(Generate, NavigatorTrajectoriesKeepToTheFloorLimits) {
+  GenerateOptions options;
+  options.dancers = 5;
+  const auto floor = floor_trajectories(song().audio, "test song", models(), options);  // (5, 300, 2)
+  const auto speed = (floor.narrow(1, 1, 299) - floor.narrow(1, 0, 299)).norm(2, -1) * kFps;
+  const double float32_slack = 1e-4;  // the models' dtype
+  EXPECT_LE(speed.max().item<double>(), options.floor_limits.max_speed + float32_slack);
+  const auto xy = floor.unsqueeze(1) - floor.unsqueeze(0);
+  const auto apart = xy.norm(2, -1) + torch::eye(5, floor.options()).unsqueeze(-1) * 1e3;
+  EXPECT_GE(apart.min().item<double>(), options.floor_limits.min_distance - float32_slack);
+}
+
 using testing::error_of;
 
 TEST(Generate, RequestsTheModelCannotServeAreRefused) {
@@ -138,6 +152,9 @@ TEST(Generate, RequestsTheModelCannotServeAreRefused) {
             std::string::npos);
   EXPECT_NE(error_of([&] { control::parse_plan(kPlan, "plan.json", 2, song().grid); }).find("plan.json"),
             std::string::npos);  // the swap names dancer 2 of 2
+  options.overlap_frames = models().motion.data.window;
+  EXPECT_NE(error_of([&] { generate_dance(song().audio, "s", models(), options); }).find("window overlap of"),
+            std::string::npos);
 }
 
 TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {

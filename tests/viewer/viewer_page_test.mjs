@@ -4,26 +4,11 @@
 // Usage: node viewer_page_test.mjs --troupe BIN --fixture BIN --work DIR
 // Exits 77 (ctest's SKIP_RETURN_CODE) when Chromium is not installed.
 import { execFileSync } from 'node:child_process';
-import { existsSync, rmSync } from 'node:fs';
-import { createRequire } from 'node:module';
+import { rmSync } from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { pathToFileURL } from 'node:url';
 
-const SKIPPED = 77;
-const here = path.dirname(fileURLToPath(import.meta.url));
-const requireFromWeb = createRequire(path.join(here, '../../viewer/web/package.json'));
-
-function parseArgs(argv) {
-  const args = {};
-  for (let i = 0; i < argv.length; i += 2) args[argv[i].replace(/^--/, '')] = argv[i + 1];
-  for (const key of ['troupe', 'fixture', 'work']) if (!args[key]) throw new Error(`missing --${key}`);
-  return args;
-}
-
-function check(condition, message) {
-  if (!condition) throw new Error(message);
-  console.log(`ok - ${message}`);
-}
+import { check, collectErrors, parseArgs, runTest, withChromium } from '../common/chromium.mjs';
 
 // Generation outputs written by the fixture, then viewer.html written by `troupe view`, as users get it.
 function prepareOutputs(args) {
@@ -41,13 +26,12 @@ function prepareOutputs(args) {
   return pages;
 }
 
-async function openPage(browser, url, errors) {
+async function openPage(browser, url) {
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
-  page.on('pageerror', (error) => errors.push(error.message));
-  page.on('console', (message) => { if (message.type() === 'error') errors.push(message.text()); });
+  const errors = collectErrors(page);
   await page.goto(url);
   await page.waitForFunction(() => window.troupeViewer !== undefined, null, { timeout: 15000 });
-  return page;
+  return { page, errors };
 }
 
 // Mean and variance of the grey levels of a PNG, measured by the browser's own decoder.
@@ -76,8 +60,7 @@ async function imageStatistics(browser, png) {
 }
 
 async function testCircles(browser, url) {
-  const errors = [];
-  const page = await openPage(browser, url, errors);
+  const { page, errors } = await openPage(browser, url);
   const viewer = await page.evaluate(() => ({ ...window.troupeViewer }));
   check(viewer.dancers === 3 && viewer.frames === 90,
     `page reports 3 dancers and 90 frames (got ${viewer.dancers}, ${viewer.frames})`);
@@ -105,8 +88,7 @@ async function testCircles(browser, url) {
 }
 
 async function testClosePair(browser, url) {
-  const errors = [];
-  const page = await openPage(browser, url, errors);
+  const { page, errors } = await openPage(browser, url);
   await page.waitForFunction(() => window.troupeViewer.closePairs.length > 0, null, { timeout: 5000 });
   const pairs = await page.evaluate(() => window.troupeViewer.closePairs);
   check(pairs.length === 1 && pairs[0].a === 0 && pairs[0].b === 1 && Math.abs(pairs[0].distance - 0.3) < 0.02,
@@ -125,30 +107,15 @@ async function testClosePair(browser, url) {
 }
 
 async function main() {
-  const args = parseArgs(process.argv.slice(2));
-  const executablePath = process.env.TROUPE_CHROMIUM || '/usr/bin/chromium';
-  if (!existsSync(executablePath)) {
-    console.log(`skipped: no Chromium at ${executablePath} (apt-get install chromium, or set TROUPE_CHROMIUM)`);
-    return SKIPPED;
-  }
-  const pages = prepareOutputs(args);
-  const { chromium } = requireFromWeb('playwright-core');
-  const browser = await chromium.launch({
-    executablePath,
-    headless: true,
-    // SwiftShader gives WebGL without a GPU; autoplay lets the music start from a scripted click.
-    args: ['--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--autoplay-policy=no-user-gesture-required'],
-  });
-  try {
+  const args = parseArgs(process.argv.slice(2), ['troupe', 'fixture', 'work']);
+  // SwiftShader gives WebGL without a GPU; autoplay lets the music start from a scripted click.
+  const flags = [
+    '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--autoplay-policy=no-user-gesture-required'];
+  return withChromium(flags, async (browser) => {
+    const pages = prepareOutputs(args);
     await testCircles(browser, pages.circles);
     await testClosePair(browser, pages.close);
-  } finally {
-    await browser.close();
-  }
-  return 0;
+  });
 }
 
-main().then((code) => process.exit(code), (error) => {
-  console.error(`not ok - ${error.message}`);
-  process.exit(1);
-});
+runTest(main);

@@ -29,7 +29,6 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   std::string song, out, plan, model = generate::default_model_dir();
   generate::GenerateOptions generate;
-  double min_distance = 0.5;
   bool json = false;
 };
 
@@ -79,11 +78,11 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   bar->finish();
   for (const auto& [stage, s] : dance.seconds) seconds[stage] = s;
 
-  generate::ReportContext context{models.id, source, opt.generate.seed, opt.min_distance, {}, seconds};
+  generate::ReportContext context{models.id, source, opt.generate.seed, opt.generate.floor_limits.min_distance, {}, seconds};
   for (const double t : grid.beat_times) context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
   start = Clock::now();
   nlohmann::json report = generate::dance_report(dance, context);
-  generate::write_output(opt.out, dance, song, report, opt.min_distance);
+  generate::write_output(opt.out, dance, song, report, opt.generate.floor_limits.min_distance);
   report["timings_s"]["output"] = seconds_since(start);
   if (opt.json) {
     std::cout << report.dump(2) << "\n";
@@ -103,8 +102,12 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
   cmd->add_option("--steps", opt->generate.sampling_steps, "Diffusion (DDIM) steps per window")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_option("--overlap", opt->generate.overlap_frames,
+                  "Frames each motion window shares with the previous one (inpainted, then cross-faded)")
+      ->capture_default_str();
   cmd->add_option("--model", opt->model, "Model directory (default: the bundled model, or $TROUPE_MODEL)");
-  cmd->add_option("--min-distance", opt->min_distance, "Closest allowed root distance (m) for the report")
+  cmd->add_option("--min-distance", opt->generate.floor_limits.min_distance,
+                  "Closest allowed root distance (m): the DBN's trajectories keep it, the report checks it")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--json", opt->json, "Print report.json instead of a summary");

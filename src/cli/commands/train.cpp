@@ -94,11 +94,16 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
   auto* cmd = train_cmd.add_subcommand("dbn", "Train the Dance-Beat Navigator (music -> floor trajectories)");
   struct Options : CommonOptions {
     double lr_milestone = 0.5;
+    double input_noise = 0;
   };
   auto opt = std::make_shared<Options>();  // outlives this function: CLI11 writes into it at parse time
   add_common_options(*cmd, *opt);
   cmd->add_option("--lr-milestone", opt->lr_milestone, "Fraction of --steps after which the LR drops to x0.05")
       ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--input-noise", opt->input_noise,
+                  "Std of noise on the input trajectories (normalized units), for a sturdier roll-out")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->callback([opt, &global] {
     const auto cache = data::DatasetCache::open(opt->data);
@@ -109,6 +114,7 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
     options.total_steps = opt->steps;
     options.lr_milestone = opt->lr_milestone;
     options.clip_grad_norm = opt->clip_grad;
+    options.input_noise = opt->input_noise;
     torch::manual_seed(opt->seed);  // the initial weights
     train::DbnTrainer trainer(cache, config, options);
     run(trainer, *opt, global.quiet);

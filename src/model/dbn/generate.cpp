@@ -43,10 +43,21 @@ class EvalModeGuard {
   bool was_training_;
 };
 
+// The x, y part of a 2-feature or 151-d normalizer: the min-max scaling is per feature, so the
+// root x, y features can be undone on their own.
+motion::Normalizer floor_normalizer(const motion::Normalizer& normalizer) {
+  if (normalizer.features() == 2) return normalizer;
+  if (normalizer.features() == motion::kFrameDim) {
+    return normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  }
+  throw Error("DBN generation: the normalizer has " + std::to_string(normalizer.features()) +
+              " features; expected 2 (x, y) or " + std::to_string(motion::kFrameDim) + " (motion frames)");
+}
+
 }  // namespace
 
 torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
-                       int64_t frames) {
+                       int64_t frames, const ChunkCorrection& correct) {
   const auto& c = model->config();
   const auto options = model->parameters().front().options();
   auto history = seed_window(seed, options);
@@ -75,7 +86,9 @@ torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, con
     const auto start = known - context;
     const auto predicted =
         model->forward(trajectory.narrow(2, start, context), song.narrow(1, start, context + c.step));
-    trajectory = torch::cat({trajectory, predicted.narrow(2, context - c.step, c.step)}, 2);
+    auto chunk = predicted.narrow(2, context - c.step, c.step);
+    if (correct) chunk = correct(trajectory.narrow(2, known - std::min<int64_t>(known, 2), std::min<int64_t>(known, 2)), chunk);
+    trajectory = torch::cat({trajectory, chunk}, 2);
   }
   return trajectory.narrow(2, 0, frames);
 }
@@ -87,16 +100,20 @@ torch::Tensor smooth_trajectories(const torch::Tensor& trajectories, const DbnCo
 }
 
 torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
-                                    int64_t frames, const motion::Normalizer* normalizer) {
-  const auto smoothed = smooth_trajectories(roll_out(model, seed, music, frames), model->config());
-  if (normalizer == nullptr) return smoothed;
-  if (normalizer->features() == 2) return normalizer->unnormalize(smoothed);
-  if (normalizer->features() == motion::kFrameDim) {
-    // The min-max scaling is per feature, so the root x, y features can be undone on their own.
-    return normalizer->slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd).unnormalize(smoothed);
+                                    int64_t frames, const motion::Normalizer* normalizer, const FloorLimits* limits) {
+  if (limits != nullptr && normalizer == nullptr) throw Error("DBN generation: floor limits need the normalizer");
+  if (normalizer == nullptr) return smooth_trajectories(roll_out(model, seed, music, frames), model->config());
+  const motion::Normalizer xy = floor_normalizer(*normalizer);
+  ChunkCorrection within_limits;
+  if (limits != nullptr) {
+    within_limits = [&](const torch::Tensor& before, const torch::Tensor& chunk) {
+      const auto metres = keep_within_limits(xy.unnormalize_unclipped(torch::cat({before, chunk}, 2)), before.size(2), *limits);
+      return xy.normalize_unclipped(metres.narrow(2, before.size(2), chunk.size(2)));
+    };
   }
-  throw Error("DBN generation: the normalizer has " + std::to_string(normalizer->features()) +
-              " features; expected 2 (x, y) or " + std::to_string(motion::kFrameDim) + " (motion frames)");
+  const auto metres = xy.unnormalize(smooth_trajectories(roll_out(model, seed, music, frames, within_limits),
+                                                         model->config()));
+  return limits != nullptr ? keep_within_limits(metres, 0, *limits) : metres;
 }
 
 }  // namespace troupe::dbn
