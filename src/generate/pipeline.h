@@ -36,9 +36,9 @@ struct GenerateOptions {
   int64_t sampling_steps = 20;
   double guidance_weight = 2.0;
   // Frames each window shares with the previous one. Inpainting makes a window continue what
-  // came before, so a quarter of a 4-s window joins as smoothly as EDGE's half overlap and
-  // needs a third fewer windows (EDGE's half overlap is 60 here). 1 .. L-1.
-  int64_t overlap_frames = 30;
+  // came before, so 20 frames of a 4-s window join as smoothly as EDGE's half overlap (60
+  // here) with a third fewer windows (docs/generate.md). 1 .. L-1.
+  int64_t overlap_frames = 20;
   std::optional<control::FormationPlan> plan;  // stage 1 by the planner instead of the DBN
   std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
   double seed_spacing = 1.2;

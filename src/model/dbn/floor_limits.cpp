@@ -20,19 +20,11 @@ void shorten(double& dx, double& dy, double longest) {
   dy *= longest / length;
 }
 
-// Moves each root of `now` so that its step from `before` (and, with `earlier`, the change of
-// step) stays within the limits; `earlier` may be null at the second frame of a path.
-void limit_motion(const Frame* earlier, const Frame& before, Frame now, const FloorLimits& limits) {
+// Shortens each root's step from `before` to `now` to at most max_speed / fps.
+void limit_speed(const Frame& before, Frame now, const FloorLimits& limits) {
   const double max_step = limits.max_speed / limits.fps;
-  const double max_change = limits.max_acceleration / (limits.fps * limits.fps);
   for (int64_t d = 0; d < now.size(0); ++d) {
     double dx = now[d][0] - before[d][0], dy = now[d][1] - before[d][1];
-    if (earlier != nullptr) {
-      const double vx = before[d][0] - (*earlier)[d][0], vy = before[d][1] - (*earlier)[d][1];
-      double ax = dx - vx, ay = dy - vy;
-      shorten(ax, ay, max_change);
-      dx = vx + ax, dy = vy + ay;
-    }
     shorten(dx, dy, max_step);
     now[d][0] = before[d][0] + dx;
     now[d][1] = before[d][1] + dy;
@@ -83,11 +75,8 @@ torch::Tensor keep_within_limits(const torch::Tensor& paths, int64_t fixed, cons
   auto o = out.accessor<double, 4>();
   for (int64_t b = 0; b < out.size(0); ++b) {
     for (int64_t t = fixed; t < out.size(1); ++t) {
-      if (t >= 1) {
-        const Frame earlier = o[b][std::max<int64_t>(t - 2, 0)];
-        limit_motion(t >= 2 ? &earlier : nullptr, o[b][t - 1], o[b][t], limits);
-      }
       const Frame before = o[b][std::max<int64_t>(t - 1, 0)];
+      if (t >= 1) limit_speed(before, o[b][t], limits);
       for (int pass = 0; pass < kSpacingPasses && push_apart(t >= 1 ? &before : nullptr, o[b][t], limits.min_distance);
            ++pass) {
       }

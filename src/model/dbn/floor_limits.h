@@ -1,26 +1,26 @@
 #pragma once
 // Physical limits on generated floor trajectories (beyond the paper). The DBN is trained
 // teacher-forced, and its roll-out feeds on its own output: a small drift grows, unchecked,
-// into roots swaying faster and faster, circling the stage at several metres per second or
-// walking through each other. Holding every predicted frame to a top acceleration, a top
-// speed and a minimum spacing before it is fed back keeps the roll-out among the states it
-// learned from, and the trajectories danceable.
+// into roots racing round the stage at several metres per second or walking through each
+// other. Holding every predicted frame to a top speed and a minimum spacing before it is fed
+// back keeps the roll-out among the states it learned from, and the trajectories danceable.
+// (No acceleration limit: chasing the prediction under one overshoots, and the roll-out
+// then circles round its own targets, docs/dbn.md.)
 #include <torch/torch.h>
 
 namespace troupe::dbn {
 
-// The defaults are Troupe-Synth's own extremes (docs/dbn.md): its roots accelerate at under
-// 12 m/s² in 99 % of frames and move at 2.6 m/s at the most; it keeps roots 0.5 m apart.
+// The defaults are Troupe-Synth's extremes: its fastest root moves at 2.6 m/s, and it keeps
+// roots 0.5 m apart.
 struct FloorLimits {
   double fps = 30.0;
-  double max_acceleration = 12.0;  // m/s²
-  double max_speed = 2.5;          // m/s
-  double min_distance = 0.5;       // m between any two roots
+  double max_speed = 2.5;     // m/s
+  double min_distance = 0.5;  // m between any two roots
 };
 
 // Paths (B, C, T, 2) in metres; the first `fixed` frames are kept as they are and every later
-// frame is made feasible in turn from the two before it: its velocity change is shortened to
-// at most max_acceleration / fps², its velocity to max_speed / fps, then pairs closer than
+// frame is made feasible in turn from the one before it: each root's step is shortened to at
+// most max_speed / fps, then pairs closer than
 // min_distance are set min_distance apart about their midpoint, along the line that joined
 // them in the frame before (so that they keep their sides; coincident roots along a fixed
 // direction by index), until no pair is too close, or 50 passes. Returns a new tensor.

@@ -87,7 +87,7 @@ torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, con
     const auto predicted =
         model->forward(trajectory.narrow(2, start, context), song.narrow(1, start, context + c.step));
     auto chunk = predicted.narrow(2, context - c.step, c.step);
-    if (correct) chunk = correct(trajectory.narrow(2, known - std::min<int64_t>(known, 2), std::min<int64_t>(known, 2)), chunk);
+    if (correct) chunk = correct(trajectory.narrow(2, known - 1, 1), chunk);
     trajectory = torch::cat({trajectory, chunk}, 2);
   }
   return trajectory.narrow(2, 0, frames);

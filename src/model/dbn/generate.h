@@ -15,7 +15,7 @@
 
 namespace troupe::dbn {
 
-// Corrects each predicted chunk (B, C, step, 2) given the frames before it (B, C, K, 2), all
+// Corrects each predicted chunk (B, C, step, 2) given the frame before it (B, C, 1, 2), both
 // normalized, before it is fed back; empty: chunks are fed back as predicted.
 using ChunkCorrection = std::function<torch::Tensor(const torch::Tensor& before, const torch::Tensor& chunk)>;
 

@@ -1,4 +1,4 @@
-// Floor limits on generated trajectories: analytic paths (too fast, a sudden start, a head-on
+// Floor limits on generated trajectories: analytic paths (too fast, a head-on
 // crossing, coincident roots) and the DBN roll-out that feeds on corrected chunks.
 #include "model/dbn/floor_limits.h"
 
@@ -34,12 +34,6 @@ torch::Tensor pair_distance(const torch::Tensor& paths, int64_t a, int64_t b) { 
   return (paths[0][a] - paths[0][b]).norm(2, -1);
 }
 
-FloorLimits loose_acceleration() {
-  FloorLimits limits;
-  limits.max_acceleration = 1e9;
-  return limits;
-}
-
 TEST(FloorLimits, PathsWithinTheLimitsAreKeptAsTheyAre) {
   const auto paths = straight_paths({{0, 0}, {2, 0}}, {{1.0, 0.5}, {-0.3, 1.2}}, 40);
   EXPECT_TRUE(torch::allclose(keep_within_limits(paths, 0, FloorLimits{}), paths, 0, 1e-12));
@@ -47,7 +41,7 @@ TEST(FloorLimits, PathsWithinTheLimitsAreKeptAsTheyAre) {
 
 TEST(FloorLimits, TooFastARootGoesTheSameWayAtTheTopSpeed) {
   const auto paths = straight_paths({{0, 0}}, {{3.0, 4.0}}, 31);  // 5 m/s
-  const auto out = keep_within_limits(paths, 0, loose_acceleration());
+  const auto out = keep_within_limits(paths, 0, FloorLimits{});
   EXPECT_NEAR(speeds(out).max().item<double>(), 2.5, 1e-9);
   EXPECT_NEAR(speeds(out).min().item<double>(), 2.5, 1e-9);
   // One second at 2.5 m/s along (0.6, 0.8).
@@ -55,25 +49,11 @@ TEST(FloorLimits, TooFastARootGoesTheSameWayAtTheTopSpeed) {
   EXPECT_NEAR(out[0][0][30][1].item<double>(), 2.0, 1e-9);
 }
 
-TEST(FloorLimits, ASuddenStartSpeedsUpAtTheTopAcceleration) {
-  FloorLimits limits;
-  limits.max_acceleration = 3.0;
-  limits.max_speed = 100;
-  auto paths = straight_paths({{0, 0}}, {{0, 0}}, 40);
-  paths.narrow(2, 10, 30).select(-1, 0).fill_(1.0);  // a 1-m jump at frame 10
-  const auto out = keep_within_limits(paths, 0, limits);
-  const auto velocity = out[0][0].select(-1, 0).diff(1, 0);  // m per frame
-  const auto change = velocity.diff(1, 0).abs() * kFps * kFps;
-  EXPECT_LE(change.max().item<double>(), 3.0 + 1e-9);
-  EXPECT_NEAR(change.max().item<double>(), 3.0, 1e-9);
-  EXPECT_EQ(out[0][0][9][0].item<double>(), 0.0) << "nothing moves before the jump";
-}
-
 TEST(FloorLimits, DancersWalkingThroughEachOtherPassAtTheMinimumDistance) {
   // Head-on along x, 1 m/s each, crossing at x = 1 at frame 30.
   const auto paths = straight_paths({{0, 0}, {2, 0}}, {{1, 0}, {-1, 0}}, 61);
   EXPECT_LT(pair_distance(paths, 0, 1).min().item<double>(), 0.01);
-  const auto out = keep_within_limits(paths, 0, loose_acceleration());
+  const auto out = keep_within_limits(paths, 0, FloorLimits{});
   const auto apart = pair_distance(out, 0, 1);
   EXPECT_GE(apart.min().item<double>(), 0.5);
   EXPECT_NEAR(apart.min().item<double>(), 0.5, 1e-6) << "pushed no further than needed";
