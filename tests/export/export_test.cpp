@@ -1,18 +1,16 @@
 #include "export/export.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "audio/wav_write.h"
+#include "common/run_troupe.h"
 #include "core/error.h"
 #include "core/npz.h"
 #include "data/pickle.h"
@@ -29,23 +27,11 @@ constexpr int64_t kDancers = 3, kFrames = 40;
 constexpr double kFps = 30.0;
 const std::string kPython = "/usr/bin/python3";
 
-struct Shell {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
+using troupe::testing::CommandRun;
+using troupe::testing::contains;
+using troupe::testing::run_command;
 
-Shell run(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-bool has_numpy() { return run(kPython + " -c 'import numpy'").exit_code == 0; }
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has_numpy() { return run_command(kPython + " -c 'import numpy'").exit_code == 0; }
 
 // Unique per process and test: ctest runs the cases in parallel.
 fs::path temp_dir(const std::string& what) {
@@ -96,7 +82,7 @@ void expect_python_accepts(const std::string& format, const std::string& units =
   options.bvh.units = units == "cm" ? LengthUnit::kCentimetres : LengthUnit::kMetres;
   options.bvh.names = names;
   export_motion(read_group_motion(motion_path), dir.string(), options);
-  const Shell check = run(kPython + " " + TROUPE_EXPORT_TEST_DIR "/check_exports.py " + format + " " + motion_path +
+  const CommandRun check = run_command(kPython + " " + TROUPE_EXPORT_TEST_DIR "/check_exports.py " + format + " " + motion_path +
                           " " + dir.string() + " motion " + units);
   EXPECT_EQ(check.exit_code, 0) << check.output;
   fs::remove_all(dir);
@@ -141,7 +127,7 @@ TEST(MotionFile, ReadsWhatNumPyWrites) {
   if (!has_numpy()) GTEST_SKIP() << "no NumPy in " << kPython;
   const fs::path dir = temp_dir("np");
   const std::string path = (dir / "np.npz").string();
-  const Shell made = run(kPython + " -c \"import numpy as np; np.savez('" + path +
+  const CommandRun made = run_command(kPython + " -c \"import numpy as np; np.savez('" + path +
                          "', poses=np.zeros((2, 5, 72), np.float32), trans=np.ones((2, 5, 3), np.float32), "
                          "joints=np.zeros((2, 5, 24, 3), np.float32), contacts=np.zeros((2, 5, 4), np.float32), "
                          "fps=30, up='z')\"");
@@ -189,10 +175,10 @@ TEST(Export, BvhHeaderSaysWhatTheIssueAsks) {
 }
 
 TEST(Export, AssimpLoadsEveryBvh) {
-  if (run("command -v assimp").exit_code != 0) GTEST_SKIP() << "no assimp (Debian assimp-utils)";
+  if (run_command("command -v assimp").exit_code != 0) GTEST_SKIP() << "no assimp (Debian assimp-utils)";
   const fs::path dir = temp_dir("assimp");
   export_motion(dance(), dir.string(), options_for("bvh"));
-  const Shell info = run("assimp info " + (dir / "motion_dancer2.bvh").string());
+  const CommandRun info = run_command("assimp info " + (dir / "motion_dancer2.bvh").string());
   EXPECT_EQ(info.exit_code, 0) << info.output;
   EXPECT_TRUE(contains(info.output, "Animation Channels: 24")) << info.output;  // one per joint
   EXPECT_TRUE(contains(info.output, "Nodes:              29")) << info.output;  // and 5 End Sites
@@ -202,7 +188,7 @@ TEST(Export, AssimpLoadsEveryBvh) {
 TEST(Export, GlbPassesTheKhronosValidator) {
   const fs::path dir = temp_dir("validator");
   export_motion(dance(), dir.string(), options_for("glb"));
-  const Shell report = run(std::string("bash ") + TROUPE_EXPORT_TEST_DIR "/validate_glb.sh " TROUPE_TOOLS_DIR " " +
+  const CommandRun report = run_command(std::string("bash ") + TROUPE_EXPORT_TEST_DIR "/validate_glb.sh " TROUPE_TOOLS_DIR " " +
                            (dir / "motion.glb").string());
   if (report.exit_code == 77) GTEST_SKIP() << report.output;
   EXPECT_EQ(report.exit_code, 0) << report.output;
@@ -276,11 +262,11 @@ TEST(ExportCommand, ExportsAMotionFileAndReportsBadInputInOneLine) {
   const fs::path dir = temp_dir("cli");
   const std::string motion_path = write_dance(dir);
   const std::string troupe = TROUPE_BINARY;
-  const Shell ok = run(troupe + " export " + motion_path + " --to bvh --units cm --out " + (dir / "out").string());
+  const CommandRun ok = run_command(troupe + " export " + motion_path + " --to bvh --units cm --out " + (dir / "out").string());
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "motion_dancer0.bvh"));
   const std::string nan = write_altered(dir, [](Npz& npz) { npz.arrays["trans"].data[7] = NAN; });
-  const Shell bad = run(troupe + " export " + nan + " --to glb --out " + (dir / "bad").string());
+  const CommandRun bad = run_command(troupe + " export " + nan + " --to glb --out " + (dir / "bad").string());
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_TRUE(contains(bad.output, nan + ": key 'trans' holds a non-finite value")) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -95,6 +96,7 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
   struct Options : CommonOptions {
     double lr_milestone = 0.5;
     double input_noise = 0;
+    std::optional<double> lambda_distcon;
   };
   auto opt = std::make_shared<Options>();  // outlives this function: CLI11 writes into it at parse time
   add_common_options(*cmd, *opt);
@@ -105,10 +107,14 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
                   "Std of noise on the input trajectories (normalized units), for a sturdier roll-out")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--lambda-distcon", opt->lambda_distcon,
+                  "Weight of the Distance-Consistency loss (default: the preset's, 2; 0 trains without it)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &global] {
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = dbn::DbnConfig::preset(opt->config);
     if (opt->lr > 0) config.learning_rate = opt->lr;
+    if (opt->lambda_distcon) config.lambda_distcon = *opt->lambda_distcon;
     train::DbnTrainOptions options;
     if (opt->batch > 0) options.batch = opt->batch;
     options.total_steps = opt->steps;
