@@ -230,3 +230,41 @@ TEST(Cli, TrajectoriesWritesEveryDancersPathWithinTheLimits) {
 }
 
 }  // namespace
+
+namespace {
+
+// A researcher's own model: two tiny training runs packed into a model folder that generate
+// loads, with its id in the report and its dancer range enforced.
+TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
+  const auto dir = temp_path("troupe_cli_pack_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto in = [&](const std::string& name) { return dir + "/" + name; };
+  for (const std::string& step :
+       {"synth --out " + in("synth") + " --sequences 3 --dancers 2,4 --seconds 6 --seed 5 --sample-rate 22050",
+        "data prepare " + in("synth") + " --out " + in("cache") + " --window 60 --stride 30",
+        "train dbn --data " + in("cache") + " --config tiny --out " + in("dbn") + " --steps 2",
+        "train motion --data " + in("cache") + " --config tiny --out " + in("motion") + " --steps 2",
+        "model pack --dbn " + in("dbn/checkpoint.pt") + " --motion " + in("motion/checkpoint.pt") + " --out " +
+            in("model") + " --id tiny-test"}) {
+    const auto r = run_troupe("--quiet --threads 1 " + step);
+    ASSERT_EQ(r.exit_code, 0) << step << "\n" << r.output;
+  }
+  std::ifstream card(in("model/model.json"));
+  EXPECT_EQ(nlohmann::json::parse(card)["id"].get<std::string>(), "tiny-test");
+
+  const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
+  auto r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --model " + in("model") +
+                      " --out " + in("dance") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto report = nlohmann::json::parse(r.output);
+  EXPECT_EQ(report["model"].get<std::string>(), "tiny-test");
+  EXPECT_EQ(report["frames"].get<int>(), 180);
+  // The paper's fixed-count Fusion Projection, trained on the train split's one group (2 dancers).
+  r = run_troupe("generate " + song + " --dancers 3 --model " + in("model") + " --out " + in("dance3"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "model tiny-test serves 2 to 2 dancers, not 3")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(in("dance3")));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
