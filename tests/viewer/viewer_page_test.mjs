@@ -69,7 +69,9 @@ async function testCircles(browser, url) {
   await page.click('#play');  // a click is a user gesture, so the music may play
   await page.waitForFunction(() => window.troupeViewer.frame > 5, null, { timeout: 10000 });
   const first = await page.evaluate(() => window.troupeViewer.frame);
-  await page.waitForTimeout(300);
+  // Wait for the next frame rather than a fixed time: on a loaded CI machine the music clock
+  // may not move for a few hundred milliseconds.
+  await page.waitForFunction((f) => window.troupeViewer.frame > f, first, { timeout: 10000 }).catch(() => {});
   const second = await page.evaluate(() => window.troupeViewer.frame);
   const clock = await page.evaluate(() => window.troupeViewer.clock);
   check(second > first, `frames advance while playing (${first} -> ${second}, clock: ${clock})`);
