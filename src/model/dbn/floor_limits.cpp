@@ -12,22 +12,15 @@ constexpr int kSpacingPasses = 50;
 
 using Frame = torch::TensorAccessor<double, 2>;  // (C, 2): every root at one time
 
-// Shortens (dx, dy) to at most `longest`.
-void shorten(double& dx, double& dy, double longest) {
-  const double length = std::hypot(dx, dy);
-  if (length <= longest) return;
-  dx *= longest / length;
-  dy *= longest / length;
-}
-
 // Shortens each root's step from `before` to `now` to at most max_speed / fps.
 void limit_speed(const Frame& before, Frame now, const FloorLimits& limits) {
   const double max_step = limits.max_speed / limits.fps;
   for (int64_t d = 0; d < now.size(0); ++d) {
-    double dx = now[d][0] - before[d][0], dy = now[d][1] - before[d][1];
-    shorten(dx, dy, max_step);
-    now[d][0] = before[d][0] + dx;
-    now[d][1] = before[d][1] + dy;
+    const double dx = now[d][0] - before[d][0], dy = now[d][1] - before[d][1];
+    const double step = std::hypot(dx, dy);
+    if (step <= max_step) continue;
+    now[d][0] = before[d][0] + dx * max_step / step;
+    now[d][1] = before[d][1] + dy * max_step / step;
   }
 }
 
