@@ -16,6 +16,7 @@ troupe_add_bench(bench_dbn SOURCES bench_dbn.cpp LIBS troupe_dbn)
 troupe_use_torch(bench_dbn)
 troupe_add_bench(bench_eval SOURCES bench_eval.cpp LIBS troupe_eval)
 troupe_use_torch(bench_eval)
+target_include_directories(bench_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the test bodies (common/box_body.h)
 
 troupe_add_bench(bench_audio SOURCES bench_audio.cpp LIBS troupe_audio)
 

@@ -8,7 +8,9 @@
 
 #include "eval/evaluate.h"
 #include "eval/features.h"
+#include "common/box_body.h"
 #include "eval/group.h"
+#include "eval/mesh_tif.h"
 #include "eval/tif.h"
 #include "motion/skeleton.h"
 #include "motion/up_axis.h"
@@ -31,6 +33,7 @@ eval::GroupClip random_clip(int seed) {
   const auto stood_up = motion::yup_to_zup({poses, torch::zeros_like(roots)});
   eval::GroupClip clip;
   clip.joints = motion::forward_kinematics_axis_angle(motion::smpl_skeleton(), stood_up.poses, roots);
+  clip.smpl = {stood_up.poses, roots};
   for (double beat = 0.25; beat < kFrames / 30.0; beat += 0.5) clip.music_beat_times.push_back(beat);
   return clip;
 }
@@ -64,6 +67,19 @@ void BM_TifCapsules(benchmark::State& state) {
   run_per_clip(state, [](const torch::Tensor& j) { return eval::trajectory_intersection_frequency(j); });
 }
 BENCHMARK(BM_TifCapsules)->Unit(benchmark::kMillisecond);
+
+// The mesh TIF on a licence-free body of SMPL's size (bone boxes, 8832 vertices, 13524
+// triangles), 10 of the clips: skinning every frame plus FCL's mesh tests where boxes overlap.
+void BM_TifMesh(benchmark::State& state) {
+  torch::set_num_threads(1);
+  const auto body = testing::bone_box_body(0.06, 7);
+  auto clips = clip_set(0);
+  clips.resize(10);
+  for (auto _ : state)
+    for (const auto& c : clips) benchmark::DoNotOptimize(eval::mesh_colliding_pairs_per_frame(body, c.smpl));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(clips.size()));
+}
+BENCHMARK(BM_TifMesh)->Unit(benchmark::kMillisecond);
 
 void BM_Gmc(benchmark::State& state) {
   run_per_clip(state, [](const torch::Tensor& j) {

@@ -11,6 +11,7 @@ packages=(
   libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtinygltf-dev assimp-utils
+  libfcl-dev
   python3 python3-numpy python3-scipy
   libpng-dev chromium
 )

@@ -84,10 +84,11 @@ std::vector<double> beat_times(const std::string& music, const ClipLoadOptions& 
   return times;
 }
 
-void add_clip(ClipSet& set, const std::string& name, const torch::Tensor& joints, const std::string& own_music,
-              const ClipLoadOptions& options) {
+void add_clip(ClipSet& set, const std::string& name, const exporting::GroupMotion& motion,
+              const std::string& own_music, const ClipLoadOptions& options) {
   GroupClip clip;
-  clip.joints = joints;
+  clip.joints = motion.joints;
+  clip.smpl = motion.smpl;
   clip.music_beat_times = beat_times(music_path(name, own_music, options), options);
   set.names.push_back(name);
   set.clips.push_back(std::move(clip));
@@ -121,7 +122,7 @@ void read_output(ClipSet& set, const fs::path& dir, const ClipLoadOptions& optio
   const exporting::GroupMotion motion = exporting::read_group_motion(source);
   check_fps(source, motion.fps, options);
   const fs::path own_music = dir / kMusicFile;
-  add_clip(set, dir.filename().string(), motion.joints, fs::is_regular_file(own_music) ? own_music.string() : "",
+  add_clip(set, dir.filename().string(), motion, fs::is_regular_file(own_music) ? own_music.string() : "",
            options);
   const fs::path trajectories = dir / kTrajectoriesFile;
   if (fs::is_regular_file(trajectories))
@@ -135,8 +136,8 @@ void read_dataset(ClipSet& set, const ClipLoadOptions& options) {
   for (const auto& files : data::scan_dataset(set.path).sequences) {
     if (!selected(splits, files.split)) continue;
     const data::GroupSequence sequence = data::read_sequence(files.motion_path, files.name);
-    const auto joints = exporting::group_motion_from_smpl(sequence.motion, data::kAiozFps).joints;
-    add_clip(set, files.name, joints, files.music_path, options);
+    add_clip(set, files.name, exporting::group_motion_from_smpl(sequence.motion, data::kAiozFps), files.music_path,
+             options);
   }
 }
 
@@ -149,8 +150,8 @@ void read_cache(ClipSet& set, const ClipLoadOptions& options) {
     if (!selected(splits, split)) continue;
     for (size_t i = 0; i < contents.sequences.size(); ++i) {
       const auto decoded = motion::decode_motion(cache.sequence_motion(split, i).to(torch::kFloat64));
-      const auto joints = exporting::group_motion_from_smpl(decoded.motion, data::kAiozFps).joints;
-      add_clip(set, contents.sequences[i].name, joints, "", options);
+      add_clip(set, contents.sequences[i].name, exporting::group_motion_from_smpl(decoded.motion, data::kAiozFps), "",
+               options);
     }
   }
 }

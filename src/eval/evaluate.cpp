@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "eval/frechet.h"
 #include "eval/group.h"
+#include "eval/mesh_tif.h"
 #include "eval/pfc.h"
 #include "eval/tif.h"
 
@@ -23,6 +24,7 @@ struct Chunk {
   bool has_music = false;
   std::vector<int64_t> beats;  // music beat frames within the window
   torch::Tensor trajectory;    // (C, L, 2) or undefined
+  motion::SmplMotion smpl;     // (C, L, 24, 3) and (C, L, 3), or undefined
 };
 
 void validate(const GroupClip& clip, const std::string& what) {
@@ -33,6 +35,10 @@ void validate(const GroupClip& clip, const std::string& what) {
   const auto& r = clip.requested_trajectory;
   if (r.defined() && (r.dim() != 3 || r.size(0) != j.size(0) || r.size(1) != j.size(1) || r.size(2) != 2))
     throw Error(what + ": requested trajectory must be (C, T, 2) like the joints");
+  const auto& s = clip.smpl;
+  const std::vector<int64_t> trans_shape = {j.size(0), j.size(1), 3};
+  if (s.poses.defined() && (s.poses.sizes() != j.sizes() || !s.trans.defined() || s.trans.sizes() != trans_shape))
+    throw Error(what + ": SMPL poses must be (C, T, 24, 3) and trans (C, T, 3) like the joints");
 }
 
 // Windows of chunk_frames every chunk_stride frames (a shorter clip is one window), after the
@@ -67,6 +73,8 @@ std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol
       for (int64_t b : beats)
         if (b >= start && b < start + w.length) c.beats.push_back(b - start);
       if (clip.requested_trajectory.defined()) c.trajectory = clip.requested_trajectory.index({Slice(), frames});
+      if (clip.smpl.poses.defined())
+        c.smpl = {clip.smpl.poses.index({Slice(), frames}), clip.smpl.trans.index({Slice(), frames})};
       chunks.push_back(std::move(c));
     }
   }
@@ -147,6 +155,13 @@ json beat_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
           {"clips_with_music", fact.size()}};
 }
 
+// TIF's per-frame colliding pairs with the protocol's body.
+torch::Tensor colliding_pairs(const Chunk& c, const Protocol& p) {
+  if (!p.tif_mesh) return colliding_pairs_per_frame(c.joints);
+  if (!c.smpl.poses.defined()) throw Error("TIF with an SMPL mesh needs SMPL poses; a clip has joints only");
+  return mesh_colliding_pairs_per_frame(*p.tif_mesh, c.smpl);
+}
+
 json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vector<torch::Tensor>& dancer_kinetic,
                                const ReferenceStatistics& reference_kinetic, const Protocol& p) {
   std::vector<double> gmc, gmc_codancers, tif_a, tif_b, tif_c, tif_d, close, fidelity_mean, fidelity_max;
@@ -156,7 +171,7 @@ json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vect
     if (c.joints.size(0) < 2) continue;
     gmc.push_back(group_motion_correlation(motion::zup_to_yup_points(c.joints), p.group_frame_time));
     gmc_codancers.push_back(group_motion_correlation_codancers(dancer_kinetic[i], reference_kinetic));
-    const auto tif = trajectory_intersection_frequency(c.joints);
+    const auto tif = tif_scores(colliding_pairs(c, p), c.joints.size(0));
     tif_a.push_back(tif.ordered_pairs_per_frame);
     tif_b.push_back(tif.unordered_pairs_per_frame);
     tif_c.push_back(tif.pair_slot_fraction);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "eval/protocol.h"
+#include "motion/smpl_motion.h"
 
 namespace troupe::eval {
 
@@ -15,6 +16,7 @@ struct GroupClip {
   torch::Tensor joints;                  // (C, T, 24, 3) joint positions, Z-up metres, protocol fps
   std::vector<double> music_beat_times;  // seconds from the clip's first frame; empty: no music
   torch::Tensor requested_trajectory;    // (C, T, 2) pelvis x-y asked for; undefined: none
+  motion::SmplMotion smpl;               // poses (C, T, 24, 3), trans (C, T, 3), Z-up; for the mesh TIF
 };
 
 // How many windows (samples of the group metrics) the protocol scores in a clip of `frames`

@@ -57,6 +57,20 @@ nlohmann::json capsules_json() {
   return capsules;
 }
 
+nlohmann::json tif_json(const Protocol& p) {
+  nlohmann::json tif = {{"default_normalisation", "unordered_pairs_per_frame"}};
+  if (p.tif_mesh) {
+    tif["body"] = "SMPL mesh, betas 0, triangle-triangle intersection";
+    tif["smpl_model"] = p.tif_mesh->path;
+    tif["vertices"] = p.tif_mesh->num_vertices();
+    tif["triangles"] = p.tif_mesh->faces.size(0);
+  } else {
+    tif["body"] = "capsule per SMPL bone";
+    tif["capsules"] = capsules_json();
+  }
+  return tif;
+}
+
 }  // namespace
 
 std::vector<std::string> protocol_names() { return {"clean", "gcd", "bailando"}; }
@@ -100,10 +114,7 @@ nlohmann::json to_json(const Protocol& p) {
         {"gmc_sliding_window", gmc_kinetic_options(p.group_frame_time).window},
         {"drop_zero_scores", p.drop_zero_scores}}},
       {"pfc", {{"frame_time", kPfcFrameTime}, {"scale", kPfcScale}}},
-      {"tif",
-       {{"body", "capsule per SMPL bone"},
-        {"default_normalisation", "unordered_pairs_per_frame"},
-        {"capsules", capsules_json()}}},
+      {"tif", tif_json(p)},
       {"extras",
        {{"close_distance", p.close_distance},
         {"freezing_speed", p.freezing.speed},

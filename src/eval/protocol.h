@@ -1,6 +1,7 @@
 #pragma once
 // Named evaluation protocols (metrics.md §7, §8): every constant that changes a number lives here,
 // and the whole struct is written into each report.
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "eval/beat_alignment.h"
 #include "eval/features.h"
 #include "eval/spacing.h"
+#include "motion/smpl_body.h"
 
 namespace troupe::eval {
 
@@ -38,6 +40,8 @@ struct Protocol {
   // Group metrics, §4.1-§4.2 (always GCD's definitions).
   double group_frame_time = 1.0 / 30.0;
   bool drop_zero_scores = false;  // GCD's `if score:` drops clips scoring exactly 0 from MMC/GMC means
+  // TIF's body, §4.3: the SMPL mesh when the user supplies a model file, else capsules per bone.
+  std::shared_ptr<const motion::SmplBody> tif_mesh;
 
   // Extras, §9.
   double close_distance = 0.5;  // metres between pelvises on the floor

@@ -128,16 +128,19 @@ torch::Tensor colliding_pairs_per_frame(const torch::Tensor& group) {
   return counts;
 }
 
-TifScores trajectory_intersection_frequency(const torch::Tensor& group) {
-  const auto counts = colliding_pairs_per_frame(group).to(torch::kFloat64);
-  const int64_t C = group.size(0);
-  const double pairs = static_cast<double>(C * (C - 1) / 2);
+TifScores tif_scores(const torch::Tensor& colliding_pairs, int64_t dancers) {
+  const auto counts = colliding_pairs.to(torch::kFloat64);
+  const double pairs = static_cast<double>(dancers * (dancers - 1) / 2);
   TifScores s;
   s.unordered_pairs_per_frame = counts.mean().item<double>();
   s.ordered_pairs_per_frame = 2.0 * s.unordered_pairs_per_frame;
   s.pair_slot_fraction = pairs > 0 ? s.unordered_pairs_per_frame / pairs : 0.0;
   s.frames_with_collision = (counts > 0).to(torch::kFloat64).mean().item<double>();
   return s;
+}
+
+TifScores trajectory_intersection_frequency(const torch::Tensor& group) {
+  return tif_scores(colliding_pairs_per_frame(group), group.size(0));
 }
 
 }  // namespace troupe::eval

@@ -30,6 +30,9 @@ struct TifScores {
   double pair_slot_fraction = 0;         // (c) colliding (frame, unordered pair) slots / all slots
   double frames_with_collision = 0;      // (d) fraction of frames with any collision
 };
+// From colliding unordered pairs per frame (T) of a group of `dancers`, capsules or mesh.
+TifScores tif_scores(const torch::Tensor& colliding_pairs, int64_t dancers);
+// tif_scores of the capsule body: group (C, T, 24, 3) joints.
 TifScores trajectory_intersection_frequency(const torch::Tensor& group);
 
 }  // namespace troupe::eval

@@ -9,6 +9,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "common/box_body.h"
 #include "common/run_troupe.h"
 #include "core/npz.h"
 #include "export/motion_file.h"
@@ -160,6 +161,21 @@ TEST_F(EvalCli, OutIsTheJsonReport) {
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(out)), nlohmann::json::parse(r.output));
 }
 
+TEST_F(EvalCli, SmplModelMakesTifAMeshTest) {
+  const auto model = path("bone_boxes.npz");
+  troupe::testing::write_smpl_npz(model, troupe::testing::bone_box_body(0.06));
+  const auto report = eval_json("--generated " + dataset() + " --reference " + dataset() + kWholeDataset +
+                                " --smpl-model " + model);
+  ASSERT_FALSE(report.is_null());
+  const auto& tif = report["protocol"]["tif"];
+  EXPECT_EQ(tif["smpl_model"], model);
+  EXPECT_EQ(tif["triangles"], 23 * 12);
+  // Troupe-Synth keeps pelvises 0.5 m apart; slim boxes of its dancers may touch, but rarely.
+  const double mesh = report["all"]["metrics"]["tif"]["unordered_pairs_per_frame"].get<double>();
+  EXPECT_GE(mesh, 0.0);
+  EXPECT_LT(mesh, 0.2);
+}
+
 // Every bad input: exit code 1, one line naming the input and the problem, and an earlier
 // report at --out left as it was.
 class EvalCliErrors : public EvalCli {
@@ -220,6 +236,16 @@ TEST_F(EvalCliErrors, MusicFolderWithoutTheSong) {
   fs::create_directories(path("empty_music"));
   expect_error("--generated " + dir + " --reference " + dataset() + " --music " + path("empty_music"),
                song + ": missing (the --music folder needs <clip name>.wav per clip)");
+}
+
+TEST_F(EvalCliErrors, SmplModelThatIsNotOne) {
+  const auto model = path("v_template_only.npz");
+  troupe::NpzWriter npz;
+  const std::vector<float> vertex = {0, 0, 0};
+  npz.add_float32("v_template", {1, 3}, vertex.data());
+  npz.write(model);
+  expect_error("--generated " + dataset() + " --reference " + dataset() + " --smpl-model " + model,
+               model + ": has no array 'posedirs'");
 }
 
 }  // namespace

@@ -5,19 +5,22 @@
 #include <cmath>
 
 #include "bodies.h"
+#include "common/box_body.h"
 #include "core/error.h"
 
 namespace troupe::eval {
 namespace {
 
-// Groups of 3 dancers, 160 frames, with a beat every 0.5 s and a requested trajectory equal to
-// the sway path.
+// Groups of 3 dancers, 160 frames, 1.5 m apart, with a beat every 0.5 s and a requested
+// trajectory equal to the sway path.
 std::vector<GroupClip> clips(int count, int seed) {
   std::vector<GroupClip> out;
   for (int i = 0; i < count; ++i) {
     const auto roots = testing::standing_roots(3, 160, 1.5, seed + i);
+    const auto poses = testing::dancing_poses(3, 160, 0.4, seed + i);
     GroupClip c;
-    c.joints = testing::body_zup(testing::dancing_poses(3, 160, 0.4, seed + i), roots);
+    c.joints = testing::body_zup(poses, roots);
+    c.smpl = {motion::yup_to_zup({poses, torch::zeros_like(roots)}).poses, roots};
     for (double t = 0.25; t < 160 / 30.0; t += 0.5) c.music_beat_times.push_back(t);
     c.requested_trajectory = roots.slice(2, 0, 2).clone();
     out.push_back(c);
@@ -68,8 +71,7 @@ TEST(Evaluate, GeneratedEqualToReferenceScoresZeroDistance) {
 
 TEST(Evaluate, CleanProtocolCutsWindowsAndBadInputIsRejected) {
   auto longer = clips(2, 40);
-  for (auto& c : longer) c.joints = torch::cat({c.joints, c.joints}, 1);  // 320 frames
-  for (auto& c : longer) c.requested_trajectory = torch::Tensor();
+  for (auto& c : longer) c = {torch::cat({c.joints, c.joints}, 1), c.music_beat_times, {}, {}};  // 320 frames
   const auto report = evaluate(longer, longer, protocol_named("clean"));
   EXPECT_EQ(report["counts"]["generated_chunks"], 4);  // 2 windows of 150 per clip
   EXPECT_TRUE(report["metrics"]["formation_fidelity"]["mean_distance"].is_null());
@@ -89,11 +91,29 @@ TEST(Evaluate, ScoredWindowsCountTheChunksEvaluateScores) {
   EXPECT_EQ(scored_windows(5000, bailando, true), 1);
   EXPECT_EQ(scored_windows(5000, bailando, false), 1);
   auto longer = clips(2, 60);
-  longer[0].joints = torch::cat({longer[0].joints, longer[0].joints, longer[0].joints}, 1);  // 480 frames
-  longer[0].requested_trajectory = torch::Tensor();
+  const auto& j = longer[0].joints;
+  longer[0] = {torch::cat({j, j, j}, 1), longer[0].music_beat_times, {}, {}};  // 480 frames
   const auto report = evaluate(longer, longer, clean);
   EXPECT_EQ(scored_windows(480, clean, true), 3);  // starts 0, 150, 300
   EXPECT_EQ(report["counts"]["generated_chunks"].get<int64_t>(), 3 + scored_windows(160, clean, true));
+}
+
+TEST(Evaluate, TifUsesTheSmplMeshWhenOneIsGiven) {
+  // Dancers 1.5 m apart: the capsule body rarely touches, cubes of half-size 1 m always overlap.
+  const auto set = clips(2, 70);
+  auto protocol = protocol_named("clean");
+  EXPECT_LT(evaluate(set, set, protocol)["metrics"]["tif"]["unordered_pairs_per_frame"].get<double>(), 0.5);
+  protocol.tif_mesh = std::make_shared<const motion::SmplBody>(troupe::testing::cube_body(1.0));
+  const auto report = evaluate(set, set, protocol);
+  // Neighbours (2 of the 3 pairs) are at most 1.7 m apart, inside the cubes' inscribed spheres;
+  // the outer pair may touch when the turning cubes point their corners (reach 1.73 m) at each other.
+  const double tif = report["metrics"]["tif"]["unordered_pairs_per_frame"].get<double>();
+  EXPECT_GE(tif, 2.0);
+  EXPECT_LE(tif, 3.0);
+  EXPECT_NE(report["protocol"]["tif"]["body"].get<std::string>().find("SMPL mesh"), std::string::npos);
+  auto joints_only = set;
+  for (auto& c : joints_only) c.smpl = {};
+  EXPECT_THROW(evaluate(joints_only, set, protocol), Error);
 }
 
 }  // namespace

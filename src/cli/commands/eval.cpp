@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "eval/clip_report.h"
+#include "motion/smpl_body.h"
 
 namespace troupe::cli {
 
@@ -112,7 +113,7 @@ void print_report(const nlohmann::json& report) {
 void add_eval_command(CLI::App& app, const GlobalOptions&) {
   auto* cmd = app.add_subcommand("eval", "Score generated dances against ground truth (FID, Div, MMC, PFC, GMR, GMC, TIF)");
   struct Options {
-    std::string generated, reference, protocol = "clean", music, out, generated_split, reference_split;
+    std::string generated, reference, protocol = "clean", music, out, generated_split, reference_split, smpl_model;
     bool json = false;
   };
   auto opt = std::make_shared<Options>();  // outlives this function: CLI11 writes into it at parse time
@@ -125,10 +126,14 @@ void add_eval_command(CLI::App& app, const GlobalOptions&) {
   cmd->add_option("--generated-split", opt->generated_split,
                   "Split of a generated dataset: train, val, test, all or e.g. val+test (default: the protocol's)");
   cmd->add_option("--reference-split", opt->reference_split, "Split of the reference (default: the protocol's)");
+  cmd->add_option("--smpl-model", opt->smpl_model,
+                  "SMPL model .npz you are licensed to use: TIF then tests mesh-mesh intersection (default: capsules)");
   cmd->add_option("--out", opt->out, "Also write the JSON report here (atomically)");
   cmd->add_flag("--json", opt->json, "Print the JSON report instead of the tables");
   cmd->callback([opt] {
-    const eval::Protocol protocol = eval::protocol_named(opt->protocol);
+    eval::Protocol protocol = eval::protocol_named(opt->protocol);
+    if (!opt->smpl_model.empty())
+      protocol.tif_mesh = std::make_shared<const motion::SmplBody>(motion::read_smpl_body(opt->smpl_model));
     const auto split = [&](const std::string& chosen) { return chosen.empty() ? protocol.reference_split : chosen; };
     const eval::ClipLoadOptions generated{split(opt->generated_split), opt->music, true, protocol.fps};
     const eval::ClipLoadOptions reference{split(opt->reference_split), "", false, protocol.fps};  // no beats needed
