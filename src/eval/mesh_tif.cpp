@@ -85,8 +85,8 @@ void check_group(const motion::SmplMotion& group) {
 torch::Tensor mesh_colliding_pairs_per_frame(const motion::SmplBody& body, const motion::SmplMotion& group) {
   check_group(group);
   const int64_t C = group.poses.size(0), T = group.poses.size(1);
-  auto counts = torch::zeros({T}, torch::kInt64);
-  if (C < 2) return counts;
+  std::vector<int64_t> counts(T, 0);
+  if (C < 2) return torch::tensor(counts);
   const auto triangles = triangles_of(body);
   std::vector<DancerMesh> meshes;
   meshes.reserve(C);
@@ -100,15 +100,13 @@ torch::Tensor mesh_colliding_pairs_per_frame(const motion::SmplBody& body, const
     const auto overlap = boxes_overlap.accessor<bool, 3>();
     for (int64_t k = 0; k < frames; ++k) {
       const int64_t f = first + k;
-      int64_t colliding = 0;
       for (int64_t i = 0; i < C; ++i)
         for (int64_t j = i + 1; j < C; ++j)
           if (overlap[i][j][k] && meshes_intersect(meshes[i].at(vertices[i][k], f), meshes[j].at(vertices[j][k], f)))
-            ++colliding;
-      counts[f] = colliding;
+            ++counts[f];
     }
   }
-  return counts;
+  return torch::tensor(counts);
 }
 
 }  // namespace troupe::eval
