@@ -20,5 +20,5 @@ target_include_directories(bench_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # th
 
 troupe_add_bench(bench_audio SOURCES bench_audio.cpp LIBS troupe_audio)
 
-troupe_add_bench(bench_tcdiff SOURCES bench_tcdiff.cpp LIBS troupe_diffusion)
+troupe_add_bench(bench_tcdiff SOURCES bench_tcdiff.cpp LIBS troupe_trainers troupe_synth)
 troupe_use_torch(bench_tcdiff)

@@ -1,11 +1,18 @@
-// Denoiser speed: one forward pass at the paper's size, a whole guided DDIM sample at the small
-// size, and the machine's fp32 GEMM rate for scale. Counters: GFLOP/s from the hand FLOP count
-// (model/tcdiff/flops.h) and the GEMM rate measured in the same run.
+// Denoiser speed at the official layout's size: one forward pass, a whole guided DDIM sample
+// (small and paper configs, fp32 and bf16) and one training step; and the machine's fp32 and
+// bf16 GEMM rates for scale. Counters: GFLOP/s from the hand FLOP count (model/tcdiff/flops.h).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <filesystem>
+#include <random>
+
+#include "data/prepare.h"
+#include "diffusion/precision.h"
 #include "diffusion/trajectory_diffusion.h"
 #include "model/tcdiff/flops.h"
+#include "synth/dataset.h"
+#include "train/motion_trainer.h"
 
 namespace {
 using namespace troupe;
@@ -19,14 +26,15 @@ tcdiff::TcdiffConfig official_size(const std::string& preset) {
   return c;
 }
 
-void BM_GemmFp32(benchmark::State& state) {
+void BM_Gemm(benchmark::State& state, torch::Dtype dtype) {
   const int64_t n = state.range(0);
-  const auto a = torch::randn({n, 512}), b = torch::randn({512, 512});
+  const auto a = torch::randn({n, 512}).to(dtype), b = torch::randn({512, 512}).to(dtype);
   for (auto _ : state) benchmark::DoNotOptimize(torch::matmul(a, b));
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * 512 * 512, benchmark::Counter::kIsIterationInvariantRate,
                                                  benchmark::Counter::kIs1000);
 }
-BENCHMARK(BM_GemmFp32)->Arg(750)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Gemm, fp32, torch::kFloat32)->Arg(750)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Gemm, bf16, torch::kBFloat16)->Arg(750)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DenoiserForwardPaper(benchmark::State& state) {
   torch::manual_seed(0);
@@ -43,17 +51,58 @@ void BM_DenoiserForwardPaper(benchmark::State& state) {
 }
 BENCHMARK(BM_DenoiserForwardPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_GuidedSample50(benchmark::State& state, const std::string& preset) {
+void BM_GuidedSample50(benchmark::State& state, const std::string& preset, diffusion::Precision precision) {
   torch::manual_seed(0);
   const auto config = official_size(preset);
   motion::Normalizer normalizer = motion::Normalizer::fit(torch::randn({16, 151}));
-  diffusion::TrajectoryDiffusion diffusion(tcdiff::Denoiser(config), normalizer);
-  diffusion.denoiser()->eval();
+  tcdiff::Denoiser model(config);
+  model->eval();
+  diffusion::TrajectoryDiffusion diffusion(diffusion::denoiser_in(model, precision), normalizer);
   const auto music = torch::randn({1, 150, 876}), trajectory = torch::rand({1, 5, 150, 2}) * 2 - 1;
   for (auto _ : state) benchmark::DoNotOptimize(diffusion.sample(music, trajectory, {50, 1.0}, 2.0));
 }
-BENCHMARK_CAPTURE(BM_GuidedSample50, small, std::string("small"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
-BENCHMARK_CAPTURE(BM_GuidedSample50, paper, std::string("paper"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_GuidedSample50, small, std::string("small"), diffusion::Precision::kFp32)
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_GuidedSample50, small_bf16, std::string("small"), diffusion::Precision::kBf16)
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_GuidedSample50, paper, std::string("paper"), diffusion::Precision::kFp32)
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_GuidedSample50, paper_bf16, std::string("paper"), diffusion::Precision::kBf16)
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// A Troupe-Synth cache the size of the official training data's windows: 5 dancers, 150
+// frames, bailando438 music (876-d after packing), made once in a temporary folder.
+std::string official_size_cache() {
+  static const std::string dir = [] {
+    const auto root = std::filesystem::temp_directory_path() / "troupe_bench_tcdiff_train";
+    std::filesystem::remove_all(root);
+    synth::SynthOptions synth;
+    synth.sequences = 1;
+    synth.dancer_counts = {5};
+    synth.seconds = 6;
+    synth::write_synth_dataset((root / "data").string(), synth);
+    data::PrepareOptions prepare;
+    prepare.cache.window = 150;
+    prepare.cache.features = audio::FeatureSet::kBailando438;
+    data::prepare_dataset((root / "data").string(), (root / "cache").string(), prepare);
+    return (root / "cache").string();
+  }();
+  return dir;
+}
+
+// One step of `troupe train motion` at the paper config, batch 4: the trainer's own step
+// (forward, all four losses, backward, Adan, EMA update).
+void BM_TrainStepPaper(benchmark::State& state) {
+  torch::manual_seed(0);
+  const auto cache = data::DatasetCache::open(official_size_cache());
+  auto options = train::motion_train_defaults("paper");
+  options.batch = 4;
+  train::MotionTrainer trainer(cache, official_size("paper"), options);
+  std::mt19937_64 rng(0);
+  int64_t step = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(trainer.train_step(step++, rng));
+}
+BENCHMARK(BM_TrainStepPaper)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 

@@ -22,6 +22,22 @@ int64_t music_dim(audio::FeatureSet features) {
                                                 : 2 * static_cast<int64_t>(audio::kBailandoDims);
 }
 
+void CacheOptions::validate() const {
+  if (pad_to < 0) {
+    throw Error("pad_to must be a dancer count (at least 1), or 0 for no padding; got " + std::to_string(pad_to));
+  }
+  for (const int64_t count : dancer_counts) {
+    if (pad_to > 0 && count > pad_to) {
+      throw Error("dancer count " + std::to_string(count) + " is kept but cannot be padded to " +
+                  std::to_string(pad_to) + " dancers: pad to at least the largest count kept");
+    }
+  }
+}
+
+int64_t CachedSequence::real_dancers() const {
+  return static_cast<int64_t>(std::count(present.begin(), present.end(), true));
+}
+
 std::string motion_file_name(const std::string& split) { return split + ".motion.f32"; }
 std::string music_file_name(const std::string& split) { return split + ".music.f32"; }
 
@@ -32,14 +48,25 @@ std::string feature_set_name(audio::FeatureSet set) {
 }
 
 json sequence_json(const CachedSequence& s) {
-  return {{"name", s.name},   {"dancers", s.dancers}, {"frames", s.frames}, {"motion_offset", s.motion_offset},
-          {"starts", s.starts}, {"first_window", s.first_window}};
+  return {{"name", s.name},     {"dancers", s.dancers},          {"present", s.present},
+          {"frames", s.frames}, {"motion_offset", s.motion_offset}, {"starts", s.starts},
+          {"first_window", s.first_window}};
+}
+
+// A mask the rest of Troupe can rely on: one entry per stored dancer, the real ones (at least
+// one) first.
+void check_present(const CachedSequence& s, const std::string& source) {
+  const bool real_first = std::is_partitioned(s.present.begin(), s.present.end(), [](bool p) { return p; });
+  if (static_cast<int64_t>(s.present.size()) != s.dancers || s.real_dancers() < 1 || !real_first) {
+    fail_file(source, "sequence " + s.name + " has a malformed dancer mask; re-run `troupe data prepare`");
+  }
 }
 
 CachedSequence sequence_from(const json& j) {
   CachedSequence s;
   s.name = j.at("name").get<std::string>();
   s.dancers = j.at("dancers").get<int64_t>();
+  s.present = j.at("present").get<std::vector<bool>>();
   s.frames = j.at("frames").get<int64_t>();
   s.motion_offset = j.at("motion_offset").get<int64_t>();
   s.starts = j.at("starts").get<std::vector<int64_t>>();
@@ -70,7 +97,8 @@ std::string manifest_json(const CacheManifest& m) {
                     {"stride", m.options.stride},
                     {"features", feature_set_name(m.options.features)},
                     {"music_dim", music_dim(m.options.features)},
-                    {"dancer_counts", m.options.dancer_counts}}},
+                    {"dancer_counts", m.options.dancer_counts},
+                    {"pad_to", m.options.pad_to}}},
                   {"source", {{"root", m.source_root}, {"fingerprint", m.fingerprint}}},
                   {"splits", splits},
                   {"skipped", skipped}};
@@ -92,6 +120,7 @@ CacheManifest parse_manifest(const std::string& text, const std::string& source)
     m.options.stride = options.at("stride").get<int64_t>();
     m.options.features = audio::parse_feature_set(options.at("features").get<std::string>());
     m.options.dancer_counts = options.at("dancer_counts").get<std::vector<int64_t>>();
+    m.options.pad_to = options.at("pad_to").get<int64_t>();
     m.source_root = j.at("source").at("root").get<std::string>();
     m.fingerprint = j.at("source").at("fingerprint").get<std::string>();
     for (const auto& [name, s] : j.at("splits").items()) {
@@ -101,7 +130,10 @@ CacheManifest parse_manifest(const std::string& text, const std::string& source)
       split.music_floats = s.at("music_floats").get<int64_t>();
       split.motion_checksum = s.at("motion_checksum").get<std::string>();
       split.music_checksum = s.at("music_checksum").get<std::string>();
-      for (const auto& sequence : s.at("sequences")) split.sequences.push_back(sequence_from(sequence));
+      for (const auto& sequence : s.at("sequences")) {
+        split.sequences.push_back(sequence_from(sequence));
+        check_present(split.sequences.back(), source);
+      }
       m.splits[name] = split;
     }
     for (const auto& skip : j.at("skipped")) {
@@ -201,13 +233,18 @@ torch::Tensor mapped_floats(const MappedFile& file, int64_t offset, std::vector<
   return torch::from_blob(base, shape, torch::kFloat32);
 }
 
+torch::Tensor present_mask(const CachedSequence& sequence) {  // (dancers,) bool
+  const std::vector<uint8_t> flags(sequence.present.begin(), sequence.present.end());
+  return torch::tensor(flags, torch::kUInt8).to(torch::kBool);
+}
+
 }  // namespace
 
 WindowBatch DatasetCache::batch(const std::string& split_name, const std::vector<int64_t>& windows) const {
   const CachedSplit& s = split(split_name);
   const MappedSplit& files = files_.at(split_name);
   const int64_t window = manifest_.options.window, dim = music_dim(manifest_.options.features);
-  std::vector<torch::Tensor> motion, music;
+  std::vector<torch::Tensor> motion, music, present;
   for (const int64_t w : windows) {
     const CachedSequence& sequence = sequence_of(s, w);
     if (!motion.empty() && sequence.dancers != motion.front().size(0)) {
@@ -219,13 +256,17 @@ WindowBatch DatasetCache::batch(const std::string& split_name, const std::vector
                                      {sequence.dancers, sequence.frames, motion::kFrameDim});
     motion.push_back(whole.narrow(1, start, window));
     music.push_back(mapped_floats(files.music, w * window * dim, {window, dim}));
+    present.push_back(present_mask(sequence));
   }
-  return {torch::stack(motion), torch::stack(music)};  // stack copies out of the mapping
+  return {torch::stack(motion), torch::stack(music), torch::stack(present)};  // stack copies out of the mapping
 }
 
 torch::Tensor DatasetCache::sequence_motion(const std::string& split_name, size_t sequence) const {
   const CachedSequence& s = split(split_name).sequences.at(sequence);
-  return mapped_floats(files_.at(split_name).motion, s.motion_offset, {s.dancers, s.frames, motion::kFrameDim}).clone();
+  // The real dancers come first (check_present), so dropping the padding is a narrow.
+  return mapped_floats(files_.at(split_name).motion, s.motion_offset, {s.dancers, s.frames, motion::kFrameDim})
+      .narrow(0, 0, s.real_dancers())
+      .clone();
 }
 
 }  // namespace troupe::data

@@ -42,6 +42,14 @@ std::vector<float> window_music_features(const audio::Audio& slice, const CacheO
   return {features.data.begin(), features.data.begin() + static_cast<std::ptrdiff_t>(options.window * features.cols)};
 }
 
+torch::Tensor pad_dancers(const torch::Tensor& tensor, int64_t count, int64_t dancer_dim) {
+  const int64_t missing = count - tensor.size(dancer_dim);
+  if (missing <= 0) return tensor;
+  auto shape = tensor.sizes().vec();
+  shape[static_cast<size_t>(dancer_dim)] = missing;
+  return torch::cat({tensor, tensor.narrow(dancer_dim, 0, 1).expand(shape)}, dancer_dim);
+}
+
 namespace {
 
 double window_seconds(const CacheOptions& o) { return static_cast<double>(o.window) / kAiozFps; }
@@ -51,6 +59,7 @@ void add_options(Fnv1a64& hash, const CacheOptions& options) {
   hash.add(int64_t{kCacheFormatVersion}).add(options.window).add(options.stride);
   hash.add(static_cast<int64_t>(options.features));
   for (const int64_t count : options.dancer_counts) hash.add(count);
+  hash.add(options.pad_to);
 }
 
 void add_file_stamp(Fnv1a64& hash, const std::string& path) {
@@ -73,6 +82,7 @@ uint64_t sequence_stamp(const SequenceFiles& files, const CacheOptions& options)
 // One sequence's windows, ready to be appended to its split's files.
 struct SequencePart {
   int64_t dancers = 0, frames = 0;
+  int64_t real_dancers = 0;  // the first real_dancers of `dancers` are real, the rest padding
   std::vector<int64_t> starts;
   std::vector<float> motion;  // (dancers, frames, 151)
   std::vector<float> music;   // (windows, L, music_dim)
@@ -99,14 +109,15 @@ SequencePart make_part(const GroupSequence& sequence, const SequenceFiles& files
   const audio::Audio music = audio::decode_file(files.music_path);
   check_lengths(music, sequence.frames(), files);
   SequencePart part;
-  part.dancers = sequence.dancers();
+  part.real_dancers = sequence.dancers();
+  part.dancers = std::max(part.real_dancers, options.pad_to);
   part.starts = window_starts(sequence.frames(),
                               audio::slice_count(music, window_seconds(options), stride_seconds(options)), options);
   if (part.starts.empty()) return part;
   part.frames = part.starts.back() + options.window;
   const motion::SmplMotion kept{sequence.motion.poses.narrow(1, 0, part.frames),
                                 sequence.motion.trans.narrow(1, 0, part.frames)};
-  part.motion = to_floats(motion::encode_motion(kept));
+  part.motion = to_floats(pad_dancers(motion::encode_motion(kept), options.pad_to));
   for (size_t k = 0; k < part.starts.size(); ++k) {
     const audio::Audio slice = audio::slice_window(music, k, window_seconds(options), stride_seconds(options));
     const std::vector<float> features = window_music_features(slice, options, files.music_path);
@@ -117,7 +128,8 @@ SequencePart make_part(const GroupSequence& sequence, const SequenceFiles& files
 
 // Part files: magic, stamp, sizes, starts, motion, music; all native-endian, read only by the
 // machine that wrote them.
-constexpr char kPartMagic[8] = {'T', 'R', 'P', 'A', 'R', 'T', '1', '\0'};
+constexpr char kPartMagic[8] = {'T', 'R', 'P', 'A', 'R', 'T', '2', '\0'};
+constexpr size_t kPartHeader = 6;  // stamp, dancers, real dancers, frames, windows, music floats
 
 template <typename T>
 void write_raw(std::ostream& out, const T* data, size_t count) {
@@ -127,9 +139,10 @@ void write_raw(std::ostream& out, const T* data, size_t count) {
 void write_part(const std::string& path, uint64_t stamp, const SequencePart& part) {
   write_file_atomically(path, [&](std::ostream& out) {
     out.write(kPartMagic, sizeof kPartMagic);
-    const int64_t header[5] = {static_cast<int64_t>(stamp), part.dancers, part.frames,
-                               static_cast<int64_t>(part.starts.size()), static_cast<int64_t>(part.music.size())};
-    write_raw(out, header, 5);
+    const int64_t header[kPartHeader] = {static_cast<int64_t>(stamp),           part.dancers, part.real_dancers,
+                                         part.frames, static_cast<int64_t>(part.starts.size()),
+                                         static_cast<int64_t>(part.music.size())};
+    write_raw(out, header, kPartHeader);
     write_raw(out, part.starts.data(), part.starts.size());
     write_raw(out, part.motion.data(), part.motion.size());
     write_raw(out, part.music.data(), part.music.size());
@@ -147,17 +160,18 @@ std::optional<SequencePart> read_part(const std::string& path, uint64_t stamp) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   char magic[sizeof kPartMagic];
-  int64_t header[5];
+  int64_t header[kPartHeader];
   if (!read_raw(in, magic, sizeof magic) || std::memcmp(magic, kPartMagic, sizeof magic) != 0 ||
-      !read_raw(in, header, 5) || static_cast<uint64_t>(header[0]) != stamp) {
+      !read_raw(in, header, kPartHeader) || static_cast<uint64_t>(header[0]) != stamp) {
     return std::nullopt;
   }
   SequencePart part;
   part.dancers = header[1];
-  part.frames = header[2];
-  part.starts.resize(static_cast<size_t>(header[3]));
+  part.real_dancers = header[2];
+  part.frames = header[3];
+  part.starts.resize(static_cast<size_t>(header[4]));
   part.motion.resize(static_cast<size_t>(part.dancers * part.frames * motion::kFrameDim));
-  part.music.resize(static_cast<size_t>(header[4]));
+  part.music.resize(static_cast<size_t>(header[5]));
   if (!read_raw(in, part.starts.data(), part.starts.size()) || !read_raw(in, part.motion.data(), part.motion.size()) ||
       !read_raw(in, part.music.data(), part.music.size())) {
     return std::nullopt;
@@ -170,7 +184,11 @@ bool keeps_dancer_count(const CacheOptions& options, int64_t dancers) {
          std::find(options.dancer_counts.begin(), options.dancer_counts.end(), dancers) != options.dancer_counts.end();
 }
 
-enum class Outcome { kKept, kResumed, kFiltered, kSkipped };
+// kFiltered: a dancer count --dancers leaves out; kTooManyDancers: more than pad_to (reported
+// with the reason); kSkipped: a bad sequence.
+enum class Outcome { kKept, kResumed, kFiltered, kTooManyDancers, kSkipped };
+
+bool is_kept(Outcome outcome) { return outcome == Outcome::kKept || outcome == Outcome::kResumed; }
 
 struct WorkItem {
   const SequenceFiles* files = nullptr;
@@ -188,6 +206,12 @@ void process(WorkItem& item, const PrepareOptions& options) {
   const GroupSequence sequence = read_sequence(item.files->motion_path, item.files->name);
   if (!keeps_dancer_count(options.cache, sequence.dancers())) {
     item.outcome = Outcome::kFiltered;
+    return;
+  }
+  if (options.cache.pad_to > 0 && sequence.dancers() > options.cache.pad_to) {
+    item.outcome = Outcome::kTooManyDancers;
+    item.error = std::to_string(sequence.dancers()) + " dancers, more than the " +
+                 std::to_string(options.cache.pad_to) + " it is padded to (--pad-to)";
     return;
   }
   write_part(item.part_path, item.stamp, make_part(sequence, *item.files, options.cache));
@@ -216,9 +240,7 @@ void run_all(std::vector<WorkItem>& items, const PrepareOptions& options) {
 std::string training_split(const std::vector<WorkItem>& items) {
   for (const char* name : {"train", "all"}) {
     for (const auto& item : items) {
-      if (item.files->split == name && item.outcome != Outcome::kSkipped && item.outcome != Outcome::kFiltered) {
-        return name;
-      }
+      if (item.files->split == name && is_kept(item.outcome)) return name;
     }
   }
   throw Error("no sequence in a train split (or, without split lists, in the dataset) to fit the normalizer on");
@@ -235,12 +257,14 @@ CachedSplit write_split(const std::string& split, const std::vector<WorkItem>& i
   music_out.open(music_path, std::ios::binary | std::ios::trunc);
   if (!motion_out || !music_out) fail_file(out_dir, "cannot write the cache files");
   for (const auto& item : items) {
-    if (item.files->split != split || item.outcome == Outcome::kSkipped || item.outcome == Outcome::kFiltered) continue;
+    if (item.files->split != split || !is_kept(item.outcome)) continue;
     const auto part = read_part(item.part_path, item.stamp);
     if (!part) fail_file(item.part_path, "prepared part vanished or changed while the cache was assembled");
     if (part->starts.empty()) continue;
-    table.sequences.push_back({item.files->name, part->dancers, part->frames, table.motion_floats, part->starts,
-                               table.windows});
+    std::vector<bool> present(static_cast<size_t>(part->dancers), false);
+    std::fill_n(present.begin(), part->real_dancers, true);
+    table.sequences.push_back({item.files->name, part->dancers, std::move(present), part->frames, table.motion_floats,
+                               part->starts, table.windows});
     write_raw(motion_out, part->motion.data(), part->motion.size());
     write_raw(music_out, part->music.data(), part->music.size());
     motion_hash.add(part->motion.data(), part->motion.size() * sizeof(float));
@@ -260,10 +284,12 @@ CachedSplit write_split(const std::string& split, const std::vector<WorkItem>& i
 motion::Normalizer fit_normalizer(const std::string& split, const std::vector<WorkItem>& items) {
   motion::MinMaxStats stats;
   for (const auto& item : items) {
-    if (item.files->split != split || item.outcome == Outcome::kSkipped || item.outcome == Outcome::kFiltered) continue;
+    if (item.files->split != split || !is_kept(item.outcome)) continue;
     auto part = read_part(item.part_path, item.stamp);
     if (!part || part->starts.empty()) continue;
-    stats.add(torch::from_blob(part->motion.data(), {part->dancers * part->frames, motion::kFrameDim}, torch::kFloat32)
+    // The real dancers' rows only (they come first); padding copies them anyway.
+    stats.add(torch::from_blob(part->motion.data(), {part->real_dancers * part->frames, motion::kFrameDim},
+                               torch::kFloat32)
                   .to(torch::kFloat64));
   }
   if (stats.empty()) throw Error("the " + split + " split has no window long enough to fit the normalizer on");
@@ -303,6 +329,7 @@ std::string dataset_fingerprint(const std::string& root, const CacheOptions& opt
 }
 
 PrepareReport prepare_dataset(const std::string& root, const std::string& cache_dir, const PrepareOptions& options) {
+  options.cache.validate();
   const DatasetLayout layout = scan_dataset(root);
   const std::string fingerprint = dataset_fingerprint(root, options.cache);
   PrepareReport report;
@@ -336,9 +363,10 @@ PrepareReport prepare_dataset(const std::string& root, const std::string& cache_
       if (!options.skip_bad) throw Error(item.error);
       manifest.skipped.emplace_back(item.files->name, item.error);
     }
+    if (item.outcome == Outcome::kTooManyDancers) manifest.skipped.emplace_back(item.files->name, item.error);
     report.filtered += item.outcome == Outcome::kFiltered;
     report.resumed += item.outcome == Outcome::kResumed;
-    report.sequences += item.outcome == Outcome::kKept || item.outcome == Outcome::kResumed;
+    report.sequences += is_kept(item.outcome);
   }
 
   const std::string out_dir = (fs::path(partial) / "cache").string();

@@ -35,6 +35,11 @@ std::vector<int64_t> window_starts(int64_t motion_frames, size_t audio_windows, 
 std::vector<float> window_music_features(const audio::Audio& slice, const CacheOptions& options,
                                          const std::string& source);
 
+// `tensor` with its dancer dimension `dancer_dim` padded to `count` with copies of dancer 0,
+// as a padded cache stores its padding dancers (data/cache.h CachedSequence); unchanged when it
+// already holds `count` or more. Generation pads the same way.
+torch::Tensor pad_dancers(const torch::Tensor& tensor, int64_t count, int64_t dancer_dim = 0);
+
 struct PrepareOptions {
   CacheOptions cache;
   int threads = 1;
@@ -46,13 +51,16 @@ struct PrepareOptions {
 struct PrepareReport {
   bool up_to_date = false;  // the cache already matched the data and options; nothing was done
   size_t sequences = 0, resumed = 0, filtered = 0;  // kept, reused from a partial run, other dancer counts
+  // (sequence, why): bad sequences with skip_bad, and those with more dancers than pad_to.
   std::vector<std::pair<std::string, std::string>> skipped;
   std::map<std::string, int64_t> windows;  // per split
 };
 
-// Throws Error naming the sequence's file on bad data (unless skip_bad) and naming `cache_dir`
-// when it cannot be written. The training split is "train", or "all" when the dataset has no
-// split lists; the normalizer is fitted on it.
+// Throws Error naming the sequence's file on bad data (unless skip_bad), naming `cache_dir`
+// when it cannot be written, and for options CacheOptions::validate refuses. With pad_to, every
+// kept sequence is stored with pad_to dancers (data/cache.h CachedSequence). The training split
+// is "train", or "all" when the dataset has no split lists; the normalizer is fitted on its real
+// dancers.
 PrepareReport prepare_dataset(const std::string& root, const std::string& cache_dir, const PrepareOptions& options);
 
 // The fingerprint prepare_dataset compares with an existing cache's.

@@ -20,7 +20,10 @@ struct MotionLosses {
 // normalizer's affine inverse (unclipped, so out-of-range predictions keep their gradient).
 torch::Tensor joints_in_metres(const torch::Tensor& frames, const motion::Normalizer& normalizer);
 
+// present (B, C) bool, false for padding dancers (model/dancer_mask.h): every term is then a
+// mean over the real dancers only; undefined or all true gives the unmasked terms exactly.
 MotionLosses motion_losses(const torch::Tensor& predicted, const torch::Tensor& target,
-                           const motion::Normalizer& normalizer, const tcdiff::TcdiffConfig& config);
+                           const motion::Normalizer& normalizer, const tcdiff::TcdiffConfig& config,
+                           const torch::Tensor& present = {});
 
 }  // namespace troupe::diffusion

@@ -25,29 +25,34 @@ torch::Tensor TrajectoryDiffusion::q_sample(const torch::Tensor& x0, const torch
   return with_trajectory(x_t, x0.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)}));
 }
 
-MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const torch::Tensor& music) {
+MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const torch::Tensor& music,
+                                                  const torch::Tensor& present) {
   const int64_t B = x0.size(0);
   const auto& config = denoiser_->config();
   const auto device_long = torch::TensorOptions().dtype(torch::kLong).device(x0.device());
   const auto t = torch::randint(0, schedule_.steps(), {B}, device_long);
   const auto x_t = q_sample(x0, t, torch::randn_like(x0));
   const auto keep_music = torch::rand({B}, x0.options()) >= config.music_drop_prob;
-  const auto predicted = denoiser_(x_t, music, t, keep_music);
-  return motion_losses(predicted, x0, normalizer_, config);
+  const auto predicted = denoiser_(x_t, music, t, keep_music, present);
+  return motion_losses(predicted, x0, normalizer_, config, present);
 }
+
+torch::ScalarType TrajectoryDiffusion::denoiser_dtype() const { return denoiser_->parameters().front().scalar_type(); }
 
 tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(const torch::Tensor& music) {
   const int64_t B = music.size(0);
   const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(music.device());
   const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
-  return denoiser_->encode_music(torch::cat({music, music}), keep);
+  return denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype()), keep);
 }
 
 torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music,
-                                             int64_t t, double weight) {
+                                             int64_t t, double weight, const torch::Tensor& present) {
   const int64_t B = x_t.size(0);
   const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
-  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}), guidance_music, times);
+  const auto both_present = present.defined() ? torch::cat({present, present}) : torch::Tensor();
+  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}).to(denoiser_dtype()), guidance_music, times, both_present)
+                        .to(x_t.scalar_type());
   const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
   return unconditional + weight * (conditional - unconditional);
 }
@@ -65,7 +70,7 @@ torch::Tensor TrajectoryDiffusion::with_known_prefix(const torch::Tensor& x, con
 
 torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torch::Tensor& trajectory,
                                           const DdimOptions& options, double guidance_weight,
-                                          const torch::Tensor& known_prefix) {
+                                          const torch::Tensor& known_prefix, const torch::Tensor& present) {
   torch::NoGradGuard no_grad;
   const auto shape = std::vector<int64_t>{trajectory.size(0), trajectory.size(1), trajectory.size(2),
                                           denoiser_->config().frame_dim};
@@ -76,7 +81,7 @@ torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torc
   }
   const auto guidance_music = encode_for_guidance(music);  // the same for every step
   const auto predict = [&](const torch::Tensor& x_t, int64_t t) {
-    return guided_x0(x_t, guidance_music, t, guidance_weight);
+    return guided_x0(x_t, guidance_music, t, guidance_weight, present);
   };
   // The trajectory is the condition: written into x_T and back after every step, so the
   // sample's root path is exactly the one asked for.

@@ -18,7 +18,13 @@ namespace fs = std::filesystem;
 
 int64_t Models::min_dancers() const {
   const auto& c = motion.model->config();
-  return c.fusion == tcdiff::FusionMode::kPaper ? c.dancers : 1;
+  const bool fixed_count = c.fusion == tcdiff::FusionMode::kPaper && motion.data.pad_to == 0;
+  return fixed_count ? c.dancers : 1;
+}
+
+int64_t Models::denoiser_dancers(int64_t dancers) const {
+  const auto& c = motion.model->config();
+  return c.fusion == tcdiff::FusionMode::kPaper ? c.dancers : dancers;
 }
 
 int64_t Models::max_dancers() const {

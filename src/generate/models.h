@@ -26,6 +26,10 @@ struct Models {
   train::TrainedMotion motion;
   int64_t min_dancers() const;
   int64_t max_dancers() const;
+  // The dancer count the denoiser runs on for `dancers` real ones: a paper-fusion denoiser's
+  // fixed count (those beyond `dancers` are padding, which it was trained to ignore with
+  // `troupe data prepare --pad-to`), otherwise `dancers`.
+  int64_t denoiser_dancers(int64_t dancers) const;
 };
 
 // Throws Error naming the directory or file: missing files, another format version, or two

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "data/prepare.h"
 #include "diffusion/trajectory_diffusion.h"
+#include "model/dancer_mask.h"
 #include "model/dbn/generate.h"
 #include "motion/representation.h"
 #include "motion/skeleton.h"
@@ -70,6 +71,8 @@ void check_dancers(const Models& models, int64_t dancers) {
     std::ostringstream problem;
     problem << "model " << models.id << " serves " << models.min_dancers() << " to " << models.max_dancers()
             << " dancers, not " << dancers;
+    const int64_t pad_to = models.motion.data.pad_to;
+    if (pad_to > 0) problem << " (its motion model was trained padded to " << pad_to << ")";
     throw Error(problem.str());
   }
 }
@@ -122,15 +125,21 @@ void write_window(torch::Tensor& motion, const torch::Tensor& sample, int64_t st
   motion.narrow(2, start + overlap, window - overlap).copy_(sample.narrow(2, overlap, window - overlap));
 }
 
-// Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres.
+// Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres. A fixed-count
+// denoiser for more dancers samples padding dancers (on dancer 0's path, as a padded cache
+// holds them), masked out, and they are dropped here.
 torch::Tensor sample_motion(const audio::Audio& song, const std::string& source, Models& models,
                             const GenerateOptions& options, const torch::Tensor& requested) {
   const data::CacheOptions features = feature_options(models);
   const int64_t window = features.window, frames = requested.size(1);
+  const int64_t dancers = models.denoiser_dancers(options.dancers);  // padding included
+  const auto present = model::first_present(1, options.dancers, dancers);
   const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
-  const auto trajectory = xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0);  // (1, C, T, 2)
-  diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer);
-  auto motion = torch::zeros({1, options.dancers, frames, motion::kFrameDim}, torch::kFloat32);
+  const auto trajectory = data::pad_dancers(
+      xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1);  // (1, C, T, 2)
+  diffusion::TrajectoryDiffusion diffusion(diffusion::denoiser_in(models.motion.model, options.precision),
+                                           models.motion.data.normalizer);
+  auto motion = torch::zeros({1, dancers, frames, motion::kFrameDim}, torch::kFloat32);
   const std::vector<int64_t> starts = covering_starts(frames, window, window - options.overlap_frames);
   int64_t generated_until = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
@@ -138,12 +147,12 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
     const auto known = k == 0 ? torch::Tensor() : motion.narrow(2, start, generated_until - start);
     const auto sample = diffusion.sample(window_music(song, start, features, source), trajectory.narrow(2, start, window),
                                          diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
-                                         known);
+                                         known, present);
     write_window(motion, sample, start, generated_until - start);
     generated_until = start + window;
     if (options.progress) options.progress("motion", k + 1, starts.size());
   }
-  return motion[0];
+  return motion[0].narrow(0, 0, options.dancers);
 }
 
 }  // namespace

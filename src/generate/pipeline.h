@@ -21,6 +21,7 @@
 
 #include "audio/decode.h"
 #include "control/plan.h"
+#include "diffusion/precision.h"
 #include "generate/models.h"
 #include "model/dbn/floor_limits.h"
 
@@ -35,6 +36,9 @@ struct GenerateOptions {
   // beat alignment and PFC within 4 %, docs/generate.md) in 40 % of the time.
   int64_t sampling_steps = 20;
   double guidance_weight = 2.0;
+  // The denoiser's number format while sampling (diffusion/precision.h): bf16 is faster on CPUs
+  // with AVX-512 BF16, its samples close to fp32's (docs/tcdiff.md "Speed").
+  diffusion::Precision precision = diffusion::Precision::kFp32;
   // Frames each window shares with the previous one. Inpainting makes a window continue what
   // came before, so 20 frames of a 4-s window join as smoothly as EDGE's half overlap (60
   // here) with a third fewer windows (docs/generate.md). 1 .. L-1.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "core/error.h"
 #include "model/dbn/checkpoint.h"
@@ -33,11 +34,16 @@ const data::DatasetCache& fitting_cache(const data::DatasetCache& cache, const d
 // Sums over validation batches, divided at the end.
 struct ValidationTotals {
   double windows = 0, loss = 0, ade = 0, fde = 0;
+  double still_ade = 0, still_fde = 0;  // the naive baseline: the last seed frame held still
   double group_frames = 0, close_frames = 0;  // frames of multi-dancer windows, those with a close pair
   double min_distance = std::numeric_limits<double>::infinity();
 
   LossTerms terms() const {
-    LossTerms t{{"loss", loss / windows}, {"ade_m", ade / windows}, {"fde_m", fde / windows}};
+    LossTerms t{{"loss", loss / windows},
+                {"ade_m", ade / windows},
+                {"fde_m", fde / windows},
+                {"still_ade_m", still_ade / windows},
+                {"still_fde_m", still_fde / windows}};
     if (group_frames > 0) {
       t.emplace_back("min_distance_m", min_distance);
       t.emplace_back("close_fraction", close_frames / group_frames);
@@ -51,6 +57,45 @@ torch::Tensor pair_distances(const torch::Tensor& positions) {
   const int64_t C = positions.size(1);
   const auto pairs = torch::triu_indices(C, C, 1, torch::TensorOptions().dtype(torch::kLong));
   return (positions.index_select(1, pairs[0]) - positions.index_select(1, pairs[1])).norm(2, -1);
+}
+
+// Adds B times the mean position error and the mean last-frame error (m) of `predicted` against
+// `truth`, both (B, C, T, 2).
+void add_errors(const torch::Tensor& predicted, const torch::Tensor& truth, double& ade, double& fde) {
+  const auto error = (predicted - truth).norm(2, -1);  // (B, C, T)
+  const auto B = static_cast<double>(truth.size(0));
+  ade += error.mean().item<double>() * B;
+  fde += error.select(2, -1).mean().item<double>() * B;
+}
+
+// The windows of a batch by their number of real dancers: (count, window indices (n,) long).
+std::map<int64_t, torch::Tensor> windows_by_real_count(const torch::Tensor& present) {
+  const auto real = present.sum(1).to(torch::kCPU);  // (B,)
+  std::map<int64_t, std::vector<int64_t>> groups;
+  for (int64_t b = 0; b < real.size(0); ++b) groups[real[b].item<int64_t>()].push_back(b);
+  std::map<int64_t, torch::Tensor> indices;
+  for (const auto& [count, windows] : groups) indices[count] = torch::tensor(windows, torch::kLong);
+  return indices;
+}
+
+// Rolls windows out from their first W true frames as generation does and adds the metrics.
+// normalized, metres (B, C, L, 2) and music (B, L, F) of windows whose C dancers are all real.
+void add_roll_out_metrics(dbn::DanceBeatNavigator& model, const motion::Normalizer& normalizer, double close_distance,
+                          const torch::Tensor& normalized, const torch::Tensor& metres, const torch::Tensor& music,
+                          ValidationTotals& totals) {
+  const int64_t B = normalized.size(0), C = normalized.size(1), L = normalized.size(2);
+  const int64_t W = model->config().window;
+  // Seeded with the first W true frames, as the official test; scored on the frames it made.
+  const auto generated =
+      dbn::generate_trajectories(model, normalized.narrow(2, 0, W), music, L, &normalizer).narrow(2, W, L - W);
+  const auto truth = metres.narrow(2, W, L - W);
+  add_errors(generated, truth, totals.ade, totals.fde);
+  add_errors(metres.narrow(2, W - 1, 1).expand_as(truth), truth, totals.still_ade, totals.still_fde);
+  if (C < 2) return;
+  const auto distances = pair_distances(generated);  // (B, pairs, L - W)
+  totals.min_distance = std::min(totals.min_distance, distances.min().item<double>());
+  totals.close_frames += (distances < close_distance).any(1).sum().item<double>();
+  totals.group_frames += static_cast<double>(B * (L - W));
 }
 
 }  // namespace
@@ -73,7 +118,7 @@ DbnTrainer::TrajectoryBatch DbnTrainer::trajectories(const std::string& split,
   const auto root = [](const torch::Tensor& motion) {
     return motion.narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
   };
-  return {root(data_.normalizer.normalize(batch.motion)), root(batch.motion), batch.music};
+  return {root(data_.normalizer.normalize(batch.motion)), root(batch.motion), batch.music, batch.present};
 }
 
 double DbnTrainer::learning_rate(int64_t step) const {
@@ -89,7 +134,7 @@ LossTerms DbnTrainer::train_step(int64_t step, std::mt19937_64& rng) {
   for (auto& group : optimizer_.param_groups())
     static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate(step));
   optimizer_.zero_grad();
-  dbn::DbnWindow window = dbn::window_at(batch.normalized, batch.music, start, config);
+  dbn::DbnWindow window = dbn::window_at(batch.normalized, batch.music, start, config, batch.present);
   if (options_.input_noise > 0) {
     window.trajectories = window.trajectories + options_.input_noise * torch::randn_like(window.trajectories);
   }
@@ -108,23 +153,18 @@ LossTerms DbnTrainer::validate() {
   ValidationTotals totals;
   for (const auto& windows : validation_) {
     const TrajectoryBatch batch = trajectories("val", windows);
-    const int64_t B = batch.normalized.size(0), C = batch.normalized.size(1), L = batch.normalized.size(2);
-    const int64_t W = config.window;
-    const auto loss = dbn::dbn_loss(model_, dbn::window_at(batch.normalized, batch.music, 0, config));
-    // Seeded with the first W true frames, as the official test; scored on the frames it made.
-    const auto generated = dbn::generate_trajectories(model_, batch.normalized.narrow(2, 0, W), batch.music, L,
-                                                      &data_.normalizer)
-                               .narrow(2, W, L - W);
-    const auto error = (generated - batch.metres.narrow(2, W, L - W)).norm(2, -1);  // (B, C, L - W)
-    totals.windows += static_cast<double>(B);
-    totals.loss += loss.total.item<double>() * static_cast<double>(B);
-    totals.ade += error.mean().item<double>() * static_cast<double>(B);
-    totals.fde += error.select(2, -1).mean().item<double>() * static_cast<double>(B);
-    if (C < 2) continue;
-    const auto distances = pair_distances(generated);  // (B, pairs, L - W)
-    totals.min_distance = std::min(totals.min_distance, distances.min().item<double>());
-    totals.close_frames += (distances < options_.close_distance).any(1).sum().item<double>();
-    totals.group_frames += static_cast<double>(B * (L - W));
+    const auto loss = dbn::dbn_loss(model_, dbn::window_at(batch.normalized, batch.music, 0, config, batch.present));
+    totals.windows += static_cast<double>(batch.normalized.size(0));
+    totals.loss += loss.total.item<double>() * static_cast<double>(batch.normalized.size(0));
+    // Each window's real dancers alone (they come first, data/cache.h): padding would count in
+    // the errors and the spacing otherwise.
+    for (const auto& group : windows_by_real_count(batch.present)) {
+      const int64_t real = group.first;
+      const torch::Tensor& indices = group.second;
+      const auto real_of = [&](const torch::Tensor& x) { return x.index_select(0, indices).narrow(1, 0, real); };
+      add_roll_out_metrics(model_, data_.normalizer, options_.close_distance, real_of(batch.normalized),
+                           real_of(batch.metres), batch.music.index_select(0, indices), totals);
+    }
   }
   model_->train();
   return totals.terms();

@@ -12,6 +12,9 @@
 // metres as generation makes it, against the ground truth of the frames it predicted:
 // ADE / FDE (m), the smallest inter-dancer distance (m) and the fraction of frames with some
 // pair closer than 0.4 m.
+//
+// Padded caches (`troupe data prepare --pad-to`): the losses and the attention take the
+// batch's dancer mask, and validation rolls out each window's real dancers alone.
 #include <string>
 
 #include "model/dbn/navigator.h"
@@ -59,6 +62,7 @@ class DbnTrainer : public Trainee {
     torch::Tensor normalized;  // (B, C, L, 2) root x, y through the 151-d normalizer
     torch::Tensor metres;      // (B, C, L, 2) the same, un-normalized
     torch::Tensor music;       // (B, L, F)
+    torch::Tensor present;     // (B, C) bool, false for padding dancers
   };
   TrajectoryBatch trajectories(const std::string& split, const std::vector<int64_t>& windows) const;
 

@@ -174,13 +174,14 @@ LoopResult run_training(Trainee& trainee, const LoopOptions& options) {
 
 TrainingData TrainingData::of(const data::DatasetCache& cache) {
   const auto& m = cache.manifest();
-  return {cache.normalizer(), m.options.features, m.options.window, m.fingerprint};
+  return {cache.normalizer(), m.options.features, m.options.window, m.options.pad_to, m.fingerprint};
 }
 
 void TrainingData::save(torch::serialize::OutputArchive& archive) const {
   normalizer.save(archive, "data.normalizer");
   write_int(archive, "data.features", static_cast<int64_t>(features));
   write_int(archive, "data.window", window);
+  write_int(archive, "data.pad_to", pad_to);
   write_string(archive, "data.fingerprint", fingerprint);
 }
 
@@ -193,6 +194,11 @@ TrainingData TrainingData::load(torch::serialize::InputArchive& archive) {
     throw Error("unknown music feature set " + std::to_string(features));
   d.features = static_cast<audio::FeatureSet>(features);
   d.window = read_int(archive, "data.window");
+  c10::IValue pad_to;  // absent from checkpoints made before padding existed
+  if (archive.try_read("data.pad_to", pad_to)) {
+    if (!pad_to.isInt()) throw Error("'data.pad_to' is not an integer");
+    d.pad_to = pad_to.toInt();
+  }
   d.fingerprint = read_string(archive, "data.fingerprint");
   return d;
 }

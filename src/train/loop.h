@@ -80,6 +80,9 @@ struct TrainingData {
   motion::Normalizer normalizer;  // 151-d, fitted on the training split
   audio::FeatureSet features = audio::FeatureSet::kEdge35;
   int64_t window = 0;       // cache window L, frames
+  // The cache's pad_to (0: none): a model trained padded to C has learned to ignore padding
+  // dancers, so generation may pad fewer dancers up to C. Older checkpoints read as 0.
+  int64_t pad_to = 0;
   std::string fingerprint;  // the cache's, to refuse resuming on other data
 
   static TrainingData of(const data::DatasetCache& cache);

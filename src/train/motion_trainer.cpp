@@ -71,7 +71,7 @@ MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::Tcdi
 
 diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const std::vector<int64_t>& windows) {
   const data::WindowBatch batch = cache_.batch(split, windows);
-  return diffusion_.training_losses(data_.normalizer.normalize(batch.motion), batch.music);
+  return diffusion_.training_losses(data_.normalizer.normalize(batch.motion), batch.music, batch.present);
 }
 
 LossTerms MotionTrainer::train_step(int64_t step, std::mt19937_64& rng) {

@@ -6,7 +6,8 @@
 // 151-d motion with the cache's normalizer, draws t, noise and music dropout
 // (TrajectoryDiffusion::training_losses) and takes an Adan step, then updates the weight EMA
 // that sampling uses. Validation: the same losses on a fixed set of "val" windows with fixed
-// t and noise, for the live model in eval mode.
+// t and noise, for the live model in eval mode. On a padded cache (`troupe data prepare
+// --pad-to C`) both take the batch's dancer mask: the padding dancers never count.
 #include <string>
 #include <vector>
 

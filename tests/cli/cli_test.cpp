@@ -267,4 +267,44 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   std::filesystem::remove_all(dir);
 }
 
+// `data prepare --pad-to 3`: the 4-dancer sequence is skipped with its reason, the paper-fusion
+// model trains on 3 (padded) dancers and then dances 2 (and its navigator plans 1), not 4.
+TEST(Cli, PadToTrainsAFixedCountModelThatServesFewerDancers) {
+  const auto dir = temp_path("troupe_cli_pad_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto in = [&](const std::string& name) { return dir + "/" + name; };
+  auto r = run_troupe("--quiet synth --out " + in("synth") +
+                      " --sequences 3 --dancers 2,4 --seconds 6 --seed 5 --sample-rate 22050");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_troupe("data prepare " + in("synth") + " --out " + in("cache") + " --window 60 --stride 30 --pad-to 0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--pad-to")) << r.output;
+  r = run_troupe("--threads 1 data prepare " + in("synth") + " --out " + in("cache") + " --window 60 --stride 30 --pad-to 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "4 dancers, more than the 3 it is padded to (--pad-to)")) << r.output;
+  for (const std::string& step :
+       {"train dbn --data " + in("cache") + " --config tiny --out " + in("dbn") + " --steps 2",
+        "train motion --data " + in("cache") + " --config tiny --out " + in("motion") + " --steps 2",
+        "model pack --dbn " + in("dbn/checkpoint.pt") + " --motion " + in("motion/checkpoint.pt") + " --out " +
+            in("model") + " --id padded-test"}) {
+    r = run_troupe("--quiet --threads 1 " + step);
+    ASSERT_EQ(r.exit_code, 0) << step << "\n" << r.output;
+  }
+  const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
+  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --model " + in("model") + " --out " +
+                 in("dance") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["dancers"].get<int>(), 2);
+  r = run_troupe("--threads 1 trajectories " + song + " --dancers 1 --model " + in("model") + " --out " +
+                 in("one.json") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["dancers"].get<int>(), 1);
+  r = run_troupe("generate " + song + " --dancers 4 --model " + in("model") + " --out " + in("dance4"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "model padded-test serves 1 to 3 dancers, not 4 (its motion model was trained padded to 3)"))
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(in("dance4")));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

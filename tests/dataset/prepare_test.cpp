@@ -168,6 +168,87 @@ TEST(Prepare, DancerCountsOutsideTheRequestAreLeftOut) {
   EXPECT_EQ(DatasetCache::open(cache_dir).dancer_counts("train"), std::vector<int64_t>{3});
 }
 
+TEST(Prepare, PadToPadsSmallerGroupsWithMaskedCopiesOfTheirFirstDancer) {
+  TempDir data("pad"), work("padcache");
+  write_three_sequences(data);  // train: s1 (2 dancers, 4 windows), s2 (3, 3); val: s3 (2, 2)
+  PrepareOptions options = one_second_windows();
+  options.cache.pad_to = 3;
+  const std::string cache_dir = (work / "cache").string();
+  const PrepareReport report = prepare_dataset(data.str(), cache_dir, options);
+  EXPECT_EQ(report.sequences, 3u);
+  EXPECT_TRUE(report.skipped.empty());
+  EXPECT_EQ(report.windows.at("train"), 7);
+  EXPECT_EQ(report.windows.at("val"), 2);
+
+  const DatasetCache cache = DatasetCache::open(cache_dir);
+  cache.verify();
+  EXPECT_EQ(cache.manifest().options.pad_to, 3);
+  EXPECT_EQ(cache.dancer_counts("train"), std::vector<int64_t>{3});  // one batch shape for every window
+  EXPECT_EQ(cache.dancer_counts("val"), std::vector<int64_t>{3});
+  const auto windows = cache.windows_with_dancers("train", 3);
+  ASSERT_EQ(windows.size(), 7u);
+  const WindowBatch batch = cache.batch("train", windows);
+  ASSERT_EQ(batch.motion.sizes(), (std::vector<int64_t>{7, 3, 30, 151}));
+  ASSERT_EQ(batch.present.sizes(), (std::vector<int64_t>{7, 3}));
+  const auto s1_mask = torch::tensor({true, true, false}), s2_mask = torch::tensor({true, true, true});
+  for (int64_t k = 0; k < 7; ++k) EXPECT_TRUE(torch::equal(batch.present[k], k < 4 ? s1_mask : s2_mask)) << k;
+  EXPECT_EQ(cache.split("train").sequences[0].present, (std::vector<bool>{true, true, false}));
+
+  // Real dancers as without padding; the padding dancer is dancer 0 again.
+  const GroupSequence s1 = read_sequence((data / "motions_smpl" / "s1.pkl").string(), "s1");
+  const auto encoded = motion::encode_motion(s1.motion).to(torch::kFloat32);
+  for (int64_t k = 0; k < 4; ++k) {
+    EXPECT_TRUE(torch::allclose(batch.motion[k].narrow(0, 0, 2), encoded.narrow(1, 15 * k, 30), 1e-5, 1e-5)) << k;
+    EXPECT_TRUE(torch::equal(batch.motion[k][2], batch.motion[k][0])) << k;
+  }
+  // Whole sequences (what evaluation reads) hold the real dancers only, and the normalizer is
+  // the one fitted on them.
+  EXPECT_EQ(cache.sequence_motion("train", 0).size(0), 2);
+  EXPECT_EQ(cache.sequence_motion("val", 0).size(0), 2);
+  const auto train = torch::cat({cache.sequence_motion("train", 0).reshape({-1, 151}),
+                                 cache.sequence_motion("train", 1).reshape({-1, 151})})
+                         .to(torch::kFloat64);
+  EXPECT_TRUE(torch::allclose(cache.normalizer().normalize(train), motion::Normalizer::fit(train).normalize(train)));
+
+  EXPECT_TRUE(prepare_dataset(data.str(), cache_dir, options).up_to_date);
+  options.cache.pad_to = 4;  // another padding is another cache
+  EXPECT_FALSE(prepare_dataset(data.str(), cache_dir, options).up_to_date);
+  EXPECT_EQ(DatasetCache::open(cache_dir).dancer_counts("train"), std::vector<int64_t>{4});
+}
+
+TEST(Prepare, SequencesWithMoreDancersThanPadToAreSkippedWithTheReason) {
+  TempDir data("padskip"), work("padskipcache");
+  write_three_sequences(data);
+  PrepareOptions options = one_second_windows();
+  options.cache.pad_to = 2;
+  const std::string cache_dir = (work / "cache").string();
+  const PrepareReport report = prepare_dataset(data.str(), cache_dir, options);
+  ASSERT_EQ(report.skipped.size(), 1u);
+  EXPECT_EQ(report.skipped[0].first, "s2");
+  EXPECT_EQ(report.skipped[0].second, "3 dancers, more than the 2 it is padded to (--pad-to)");
+  EXPECT_EQ(report.sequences, 2u);
+  EXPECT_EQ(report.windows.at("train"), 4);
+  const DatasetCache cache = DatasetCache::open(cache_dir);
+  EXPECT_EQ(cache.manifest().skipped, report.skipped);
+  EXPECT_TRUE(cache.batch("train", {0}).present.all().item<bool>()) << "2 dancers padded to 2: no padding";
+}
+
+TEST(Prepare, PaddingOptionsThatCannotWorkAreClearErrors) {
+  TempDir data("padbad"), work("padbadcache");
+  write_three_sequences(data);
+  const std::string cache_dir = (work / "cache").string();
+  PrepareOptions options = one_second_windows();
+  options.cache.pad_to = -1;
+  EXPECT_NE(error_of([&] { prepare_dataset(data.str(), cache_dir, options); }).find("pad_to must be a dancer count"),
+            std::string::npos);
+  options.cache.pad_to = 2;
+  options.cache.dancer_counts = {2, 3};
+  EXPECT_NE(error_of([&] { prepare_dataset(data.str(), cache_dir, options); })
+                .find("dancer count 3 is kept but cannot be padded to 2 dancers"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(cache_dir));
+}
+
 TEST(Prepare, OfficialFeaturesArePackedTwoToOne) {
   TempDir data("bailando"), work("bailandocache");
   testing::write_sequence(data / "", "s", 2, 45);
@@ -186,12 +267,14 @@ TEST(Cache, StaleVersionsAndDamagedFilesAreRefused) {
   prepare_dataset(data.str(), cache_dir, one_second_windows());
   const auto manifest = work / "cache" / "manifest.json";
   std::string text = testing::read_text(manifest);
-  const std::string version = "\"version\": 1";
+  const std::string version = "\"version\": " + std::to_string(kCacheFormatVersion);
   ASSERT_NE(text.find(version), std::string::npos);
   std::string old = text;
-  old.replace(old.find(version), version.size(), "\"version\": 0");
+  old.replace(old.find(version), version.size(), "\"version\": 1");  // before dancer masks
   std::ofstream(manifest) << old;
-  EXPECT_NE(error_of([&] { DatasetCache::open(cache_dir); }).find("re-run `troupe data prepare`"), std::string::npos);
+  const std::string stale = error_of([&] { DatasetCache::open(cache_dir); });
+  EXPECT_NE(stale.find("cache format version 1"), std::string::npos) << stale;
+  EXPECT_NE(stale.find("re-run `troupe data prepare`"), std::string::npos) << stale;
   std::ofstream(manifest) << text;
 
   const auto motion_file = work / "cache" / "train.motion.f32";

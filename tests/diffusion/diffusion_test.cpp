@@ -6,7 +6,9 @@
 #include <iostream>
 #include <numeric>
 
+#include "common/padding.h"
 #include "core/error.h"
+#include "diffusion/precision.h"
 #include "motion/representation.h"
 
 namespace troupe::diffusion {
@@ -143,6 +145,50 @@ TEST(Losses, ContactLossIsZeroForStillFeetAndPositiveForSliding) {
   EXPECT_GT(motion_losses(m, m, normalizer, config).contact.item<double>(), 1e-4);
 }
 
+// Padding dancers (a padded cache): every loss term is the mean over the real dancers alone,
+// whatever the padding holds; an all-true mask gives the unmasked terms exactly.
+TEST(Losses, PaddingDancersCountNowhere) {
+  const Fixture f(3, 16, 35);
+  const auto config = tiny_config(16);
+  const auto target = f.x0;                                    // (1, 3, 16, 151)
+  const auto predicted = (f.x0 + 0.1 * torch::randn_like(f.x0)).clamp(-1, 1);
+  const auto two_real = torch::tensor({true, true, false}).view({1, 3});
+  const auto terms = [](const MotionLosses& l) {
+    return std::vector<double>{l.simple.item<double>(), l.velocity.item<double>(), l.rfk.item<double>(),
+                               l.contact.item<double>(), l.total.item<double>()};
+  };
+  const auto masked = terms(motion_losses(predicted, target, f.normalizer, config, two_real));
+  const auto repadded = terms(motion_losses(testing::with_other_padding(predicted, two_real).clamp(-1, 1),
+                                            testing::with_other_padding(target, two_real).clamp(-1, 1), f.normalizer,
+                                            config, two_real));
+  EXPECT_EQ(masked, repadded);
+  const auto real = terms(motion_losses(predicted.narrow(1, 0, 2), target.narrow(1, 0, 2), f.normalizer, config));
+  for (size_t i = 0; i < real.size(); ++i) EXPECT_NEAR(masked[i], real[i], 1e-6 * (1 + std::abs(real[i]))) << i;
+  EXPECT_EQ(terms(motion_losses(predicted, target, f.normalizer, config)),
+            terms(motion_losses(predicted, target, f.normalizer, config, torch::ones({1, 3}, torch::kBool))));
+}
+
+// A padded sample: the real dancers' motion is the same whatever path the padding dancer is
+// given (same seed, so the same noise), and everything stays finite.
+TEST(TrajectoryDiffusion, PaddedSampleKeepsTheRealDancersWhateverThePaddingFollows) {
+  const Fixture f(3, 16, 35);
+  auto config = tiny_config(16);
+  config.fusion = tcdiff::FusionMode::kPaper;
+  config.dancers = 3;
+  torch::manual_seed(1);
+  TrajectoryDiffusion diffusion(tcdiff::Denoiser(config), f.normalizer);
+  diffusion.denoiser()->eval();
+  const auto two_real = torch::tensor({true, true, false}).view({1, 3});
+  const auto sample_along = [&](const torch::Tensor& trajectory) {
+    torch::manual_seed(5);
+    return diffusion.sample(f.music, trajectory, DdimOptions{4, 1.0}, 2.0, {}, two_real);
+  };
+  const auto sample = sample_along(f.trajectory());
+  const auto other = sample_along(testing::with_other_padding(f.trajectory(), two_real));
+  EXPECT_TRUE(torch::equal(sample.narrow(1, 0, 2), other.narrow(1, 0, 2)));
+  EXPECT_TRUE(torch::isfinite(sample).all().item<bool>());
+}
+
 TEST(TrajectoryDiffusion, TinyModelOverfitsOneClipAndItsSampleReproducesIt) {
   torch::set_num_threads(1);  // tiny tensors: threads cost more than they give
   const Fixture f(2, 16, 35);
@@ -169,6 +215,34 @@ TEST(TrajectoryDiffusion, TinyModelOverfitsOneClipAndItsSampleReproducesIt) {
   const double error = (sample - f.x0).abs().mean().item<double>();
   std::cout << "[ sample   ] mean abs error " << error << "\n";
   EXPECT_LT(error, 0.03) << "mean abs error in normalized units";
+}
+
+TEST(Precision, Bf16SampleStaysCloseToFp32AndLeavesTheModelFp32) {
+  const Fixture f(2, 16, 35);
+  torch::manual_seed(6);
+  tcdiff::Denoiser model(tiny_config(16));
+  model->eval();
+  EXPECT_EQ(denoiser_in(model, Precision::kFp32).ptr(), model.ptr());
+  TrajectoryDiffusion fp32(model, f.normalizer), bf16(denoiser_in(model, Precision::kBf16), f.normalizer);
+  const auto sample_with = [&](TrajectoryDiffusion& diffusion) {
+    torch::manual_seed(8);
+    return diffusion.sample(f.music, f.trajectory(), DdimOptions{10, 1.0}, 2.0);
+  };
+  const auto reference = sample_with(fp32), fast = sample_with(bf16);
+  for (const auto& p : model->parameters()) ASSERT_EQ(p.scalar_type(), torch::kFloat32);
+  EXPECT_EQ(bf16.denoiser()->parameters().front().scalar_type(), torch::kBFloat16);
+  ASSERT_EQ(fast.scalar_type(), torch::kFloat32);
+  EXPECT_TRUE(torch::equal(fast.index({"...", Slice(4, 6)}), f.trajectory())) << "the path stays exact in fp32";
+  const double relative = ((fast - reference).norm() / reference.norm()).item<double>();
+  std::cout << "[ bf16     ] relative error of the sample " << relative << "\n";
+  EXPECT_GT(relative, 0.0) << "the copy must really run in bf16";
+  EXPECT_LT(relative, 0.05);
+}
+
+TEST(Precision, NamesParse) {
+  EXPECT_EQ(parse_precision("bf16"), Precision::kBf16);
+  EXPECT_EQ(precision_name(parse_precision("fp32")), "fp32");
+  EXPECT_THROW(parse_precision("fp16"), Error);
 }
 
 }  // namespace

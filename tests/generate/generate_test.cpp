@@ -113,6 +113,25 @@ TEST(Generate, TheSameSeedGivesTheSameDanceAndAnotherSeedAnother) {
   EXPECT_FALSE(torch::allclose(other.poses, planned_dance().poses));
 }
 
+// bf16 follows the same path exactly and gives a finite dance of its own. How far it lands from
+// the fp32 dance of the same seed is printed, next to another seed's distance: with the bundled
+// model they were equal (docs/tcdiff.md "bf16 sampling"), so no closeness is asserted here.
+TEST(Generate, Bf16DancesAlongTheSamePath) {
+  GenerateOptions options = planned(3, 1);
+  options.precision = diffusion::Precision::kBf16;
+  const Dance fast = generate_dance(song().audio, "test song", models(), options);
+  const Dance& reference = planned_dance();
+  EXPECT_TRUE(torch::equal(fast.trans.narrow(-1, 0, 2), reference.trans.narrow(-1, 0, 2)));
+  EXPECT_TRUE(torch::isfinite(fast.joints).all().item<bool>());
+  const Dance other_seed = generate_dance(song().audio, "test song", models(), planned(3, 2));
+  const auto distance = [&](const Dance& dance) {
+    return (dance.joints - reference.joints).norm(2, -1).mean().item<double>();
+  };
+  std::printf("mean joint distance to the fp32 dance: bf16 %.4f m, another seed %.4f m\n", distance(fast),
+              distance(other_seed));
+  EXPECT_GT(distance(fast), 0.0) << "the dance must really be sampled in bf16";
+}
+
 TEST(Generate, WithoutAPlanTheNavigatorWritesTheTrajectories) {
   GenerateOptions options;
   options.dancers = 4;
@@ -155,6 +174,48 @@ TEST(Generate, RequestsTheModelCannotServeAreRefused) {
   options.overlap_frames = models().motion.data.window;
   EXPECT_NE(error_of([&] { generate_dance(song().audio, "s", models(), options); }).find("window overlap of"),
             std::string::npos);
+}
+
+// The bundled navigator with an untrained paper-fusion denoiser for 3 dancers whose record says
+// it was trained padded to `pad_to` (0: not padded): enough for shapes, masks and errors.
+Models fixed_count_models(int64_t pad_to) {
+  Models m = models();  // a copy; only its denoiser is replaced
+  auto config = tcdiff::tcdiff_preset("tiny");
+  config.fusion = tcdiff::FusionMode::kPaper;
+  config.dancers = 3;
+  config.window = m.motion.data.window;
+  torch::manual_seed(0);
+  m.motion.model = tcdiff::Denoiser(config);
+  m.motion.model->eval();
+  m.motion.data.pad_to = pad_to;
+  m.id = "fixed-3";
+  return m;
+}
+
+TEST(Generate, AModelTrainedPaddedToThreeDancesFewerAndRefusesMore) {
+  Models padded = fixed_count_models(3);
+  EXPECT_EQ(padded.min_dancers(), 1);
+  EXPECT_EQ(padded.max_dancers(), 3);
+  GenerateOptions options;
+  options.dancers = 2;
+  options.sampling_steps = 2;
+  const Dance dance = generate_dance(song().audio, "test song", padded, options);  // DBN paths, padded motion
+  const int64_t frames = static_cast<int64_t>(kSongSeconds * kFps);
+  EXPECT_EQ(dance.poses.sizes(), (std::vector<int64_t>{2, frames, 24, 3}));
+  EXPECT_EQ(dance.requested.sizes(), (std::vector<int64_t>{2, frames, 2}));
+  EXPECT_TRUE(torch::isfinite(dance.joints).all().item<bool>());
+  EXPECT_TRUE(torch::isfinite(dance.poses).all().item<bool>());
+  EXPECT_TRUE(torch::equal(dance.trans.narrow(-1, 0, 2), dance.requested));
+
+  options.dancers = 4;
+  const std::string more = error_of([&] { generate_dance(song().audio, "s", padded, options); });
+  EXPECT_NE(more.find("model fixed-3 serves 1 to 3 dancers, not 4 (its motion model was trained padded to 3)"),
+            std::string::npos)
+      << more;
+  options.dancers = 2;  // a fixed-count model trained without padding serves its count only
+  Models unpadded = fixed_count_models(0);
+  const std::string fewer = error_of([&] { floor_trajectories(song().audio, "s", unpadded, options); });
+  EXPECT_NE(fewer.find("serves 3 to 3 dancers, not 2"), std::string::npos) << fewer;
 }
 
 TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {

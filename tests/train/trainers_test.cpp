@@ -3,6 +3,7 @@
 // errors a user can cause are clear.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -35,7 +36,9 @@ void expect_same_weights(const torch::nn::Module& a, const torch::nn::Module& b)
 
 // Two caches made once for the whole program (music features cost ~50 ms a window):
 //   clip:  one 2-dancer sequence of 1 s, a single 30-frame window, no split lists ("all");
-//   mixed: train 2 dancers (2 s) + 3 dancers (1.5 s), val 2 dancers (1.5 s); windows of 30.
+//   mixed: train 2 dancers (2 s) + 3 dancers (1.5 s), val 2 dancers (1.5 s); windows of 30;
+//   padded: mixed prepared with pad_to 3 (every window holds 3 dancers, the 2-dancer ones one
+//           masked copy).
 class Caches : public ::testing::Environment {
  public:
   void SetUp() override {
@@ -51,6 +54,8 @@ class Caches : public ::testing::Environment {
     options.cache.stride = 15;
     for (const std::string name : {"clip", "mixed"})
       data::prepare_dataset((data_ / name).string(), (data_ / (name + ".cache")).string(), options);
+    options.cache.pad_to = 3;
+    data::prepare_dataset((data_ / "mixed").string(), (data_ / "padded.cache").string(), options);
   }
   static std::string cache(const std::string& name) { return (data_ / (name + ".cache")).string(); }
 
@@ -199,6 +204,7 @@ TEST(RunCheckpoint, HoldsModelNormalizerAndDataForGeneration) {
   expect_same_weights(*trained.model, *trainer.averaged_model());
   EXPECT_EQ(trained.data.fingerprint, cache.manifest().fingerprint);
   EXPECT_EQ(trained.data.window, 30);
+  EXPECT_EQ(trained.data.pad_to, 0);
   EXPECT_EQ(trained.data.features, audio::FeatureSet::kEdge35);
   const auto frames = torch::rand({5, 151}, torch::kFloat64);
   EXPECT_TRUE(torch::equal(trained.data.normalizer.normalize(frames), cache.normalizer().normalize(frames)));
@@ -213,10 +219,83 @@ TEST(RunCheckpoint, HoldsModelNormalizerAndDataForGeneration) {
   const LoopResult dbn_result = run_training(dbn_trainer, loop);
   std::vector<std::string> names;
   for (const auto& [name, value] : dbn_result.last_validation) names.push_back(name);
-  EXPECT_EQ(names, (std::vector<std::string>{"loss", "ade_m", "fde_m", "min_distance_m", "close_fraction"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"loss", "ade_m", "fde_m", "still_ade_m", "still_fde_m", "min_distance_m",
+                                             "close_fraction"}));
   const TrainedDbn trained_dbn = load_trained_dbn(checkpoint_path(dbn_out.str()));
   EXPECT_EQ(config_difference(config_values(trained_dbn.model->config()), config_values(tiny_dbn())), "");
   expect_same_weights(*trained_dbn.model, *dbn_trainer.model());
+}
+
+double term(const LossTerms& terms, const std::string& name) {
+  for (const auto& [n, value] : terms)
+    if (n == name) return value;
+  ADD_FAILURE() << "no validation term " << name;
+  return 0;
+}
+
+// The held-still baseline (the last seed frame repeated) scores the data, not the model: two
+// differently initialised DBNs get the same baseline and different roll-out errors.
+TEST(DbnTrainer, HeldStillBaselineDependsOnTheDataAlone) {
+  const auto cache = data::DatasetCache::open(Caches::cache("mixed"));
+  DbnTrainOptions options;
+  options.batch = 2;
+  torch::manual_seed(1);
+  DbnTrainer first(cache, tiny_dbn(), options);
+  torch::manual_seed(2);
+  DbnTrainer second(cache, tiny_dbn(), options);
+  const LossTerms a = first.validate(), b = second.validate();
+  EXPECT_GT(term(a, "still_ade_m"), 0.0) << "Troupe-Synth dancers move";
+  EXPECT_GT(term(a, "still_fde_m"), term(a, "still_ade_m")) << "the error of a held position grows with time";
+  EXPECT_EQ(term(a, "still_ade_m"), term(b, "still_ade_m"));
+  EXPECT_EQ(term(a, "still_fde_m"), term(b, "still_fde_m"));
+  EXPECT_NE(term(a, "ade_m"), term(b, "ade_m"));
+}
+
+// The same weights validated on the padded and the unpadded cache: the val windows hold the same
+// two real dancers, so the DBN's masked loss and its roll-out metrics (the real dancers alone)
+// must agree.
+TEST(DbnTrainer, ValidationOnAPaddedCacheSeesOnlyTheRealDancers) {
+  const auto padded = data::DatasetCache::open(Caches::cache("padded"));
+  const auto plain = data::DatasetCache::open(Caches::cache("mixed"));
+  EXPECT_EQ(padded.dancer_counts("val"), std::vector<int64_t>{3});
+  DbnTrainOptions options;
+  options.batch = 2;
+  torch::manual_seed(3);
+  DbnTrainer on_padded(padded, tiny_dbn(), options);
+  torch::manual_seed(3);
+  DbnTrainer on_plain(plain, tiny_dbn(), options);
+  const LossTerms a = on_padded.validate(), b = on_plain.validate();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first, b[i].first);
+    EXPECT_NEAR(a[i].second, b[i].second, 1e-5 * (1 + std::abs(b[i].second))) << a[i].first;
+  }
+}
+
+// Both networks train on a padded cache (one count: 3), their runs record the padding for
+// generation, and the losses stay finite.
+TEST(Trainers, TrainOnAPaddedCacheAndRecordThePadding) {
+  const auto cache = data::DatasetCache::open(Caches::cache("padded"));
+  DbnTrainOptions dbn_options;
+  dbn_options.batch = 3;
+  DbnTrainer dbn_trainer(cache, tiny_dbn(), dbn_options);
+  TempDir dbn_out("padded_dbn");
+  auto loop = loop_in(dbn_out.str(), 2);
+  loop.validate_every = 2;
+  const LoopResult dbn_result = run_training(dbn_trainer, loop);
+  for (const auto& [name, value] : dbn_result.last_train) EXPECT_TRUE(std::isfinite(value)) << name;
+  EXPECT_EQ(load_trained_dbn(checkpoint_path(dbn_out.str())).data.pad_to, 3);
+
+  auto options = motion_train_defaults("tiny");
+  options.batch = 3;
+  MotionTrainer trainer(cache, tiny_motion(tcdiff::FusionMode::kPaper, 3), options);
+  TempDir out("padded_motion");
+  loop.out_dir = out.str();
+  const LoopResult result = run_training(trainer, loop);
+  for (const auto& [name, value] : result.last_train) EXPECT_TRUE(std::isfinite(value)) << name;
+  for (const auto& [name, value] : result.last_validation) EXPECT_TRUE(std::isfinite(value)) << name;
+  EXPECT_EQ(load_trained_motion(checkpoint_path(out.str())).data.pad_to, 3);
+  EXPECT_EQ(load_trained_motion(checkpoint_path(out.str())).model->config().dancers, 3);
 }
 
 TEST(DbnTrainer, WindowLongerThanTheCacheIsAClearError) {

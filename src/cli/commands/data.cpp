@@ -86,7 +86,7 @@ void add_prepare(CLI::App& data_cmd, const GlobalOptions& global) {
   auto* cmd = data_cmd.add_subcommand("prepare", "Slice a dataset into training windows with music features (a cache)");
   struct Options {
     std::string dir, out, features = "edge35";
-    int64_t window = 120, stride = 15;
+    int64_t window = 120, stride = 15, pad_to = 0;
     std::vector<int64_t> dancers;
     bool skip_bad = false;
   };
@@ -103,6 +103,9 @@ void add_prepare(CLI::App& data_cmd, const GlobalOptions& global) {
   cmd->add_option("--dancers", opt->dancers, "Keep only these dancer counts, e.g. 2,3,4,5 (default: all)")
       ->delimiter(',')
       ->check(CLI::Range(1, 64));
+  cmd->add_option("--pad-to", opt->pad_to,
+                  "Pad every sequence to C dancers (padding is masked out in training); sequences of more are skipped")
+      ->check(CLI::Range(1, 64));
   cmd->add_flag("--skip-bad", opt->skip_bad, "Report and skip bad sequences instead of stopping");
   cmd->callback([opt, &global] {
     data::PrepareOptions options;
@@ -110,6 +113,7 @@ void add_prepare(CLI::App& data_cmd, const GlobalOptions& global) {
     options.cache.stride = opt->stride;
     options.cache.features = audio::parse_feature_set(opt->features);
     options.cache.dancer_counts = opt->dancers;
+    options.cache.pad_to = opt->pad_to;
     options.skip_bad = opt->skip_bad;
     options.threads = torch::get_num_threads();
     auto bar = std::make_shared<ProgressBar>("preparing", 1, global.quiet);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "audio/features.h"
@@ -102,6 +103,14 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
   cmd->add_option("--steps", opt->generate.sampling_steps, "Diffusion (DDIM) steps per window")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_option("--precision", opt->generate.precision,
+                  "The motion model's number format while sampling: fp32 (default) or bf16 (faster on CPUs with "
+                  "AVX-512 BF16)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, diffusion::Precision>{{"fp32", diffusion::Precision::kFp32},
+                                                      {"bf16", diffusion::Precision::kBf16}})
+                     .description(""))
+      ->type_name("fp32|bf16");
   cmd->add_option("--overlap", opt->generate.overlap_frames,
                   "Frames each motion window shares with the previous one (inpainted, then cross-faded)")
       ->capture_default_str();

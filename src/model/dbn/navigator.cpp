@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "model/dancer_mask.h"
 
 namespace troupe::dbn {
 namespace nn = torch::nn;
@@ -50,7 +51,7 @@ torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x, int64
 }
 
 torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
-                                                        const torch::Tensor& lag) {
+                                                        const torch::Tensor& lag, const torch::Tensor& key_bias) {
   const auto batch = queries_in.size(0), tokens = queries_in.size(1), frames = lag.size(0), dancers = tokens / frames;
   const auto head_dim = queries_in.size(-1) / heads_;
   // (B, heads, C, T, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
@@ -63,6 +64,8 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
   const auto bias = lag_bias_.index_select(1, lag.clamp_min(0).flatten())
                         .view({heads_, frames, frames})
                         .masked_fill(lag < 0, -std::numeric_limits<float>::infinity());
+  // Padding dancers as keys: (B, C) -> (B, 1, 1, 1, C, 1) over the score layout below.
+  const auto dancer_bias = key_bias.defined() ? key_bias.view({batch, 1, 1, 1, dancers, 1}) : torch::Tensor();
   // The scores are the cost (B x heads x N x N floats), and the mask zeroes half of them, so the
   // query frames go in chunks that each score only the key frames up to their last frame.
   const auto chunk = (frames + kQueryChunks - 1) / kQueryChunks;
@@ -75,8 +78,9 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
     // (B, heads, C, count, C, seen) + (1, heads, 1, count, 1, seen). Out of place: an in-place add
     // on this view would make autograd copy the whole score gradient.
     const auto chunk_bias = bias.narrow(1, first, count).narrow(2, 0, seen).unsqueeze(0).unsqueeze(2).unsqueeze(4);
-    const auto scores =
+    auto scores =
         torch::matmul(qc, kc.transpose(-2, -1)).view({batch, heads_, dancers, count, dancers, seen}) + chunk_bias;
+    if (dancer_bias.defined()) scores = scores + dancer_bias;
     const auto weights = torch::softmax(scores.view({batch, heads_, dancers * count, dancers * seen}), -1);
     outputs.push_back(torch::matmul(weights, vc).view({batch, heads_, dancers, count, head_dim}));
   }
@@ -85,9 +89,9 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
 }
 
 torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music,
-                                               const torch::Tensor& lag) {
+                                               const torch::Tensor& lag, const torch::Tensor& key_bias) {
   const auto normed = norm_attention_(tokens);
-  auto h = tokens + dropout_(causal_attention(normed + music, normed, lag));
+  auto h = tokens + dropout_(causal_attention(normed + music, normed, lag, key_bias));
   return h + dropout_(mlp_->forward(norm_mlp_(h)));
 }
 
@@ -99,7 +103,8 @@ TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {
   norm_out_ = register_module("norm_out", nn::LayerNorm(nn::LayerNormOptions({c.hidden})));
 }
 
-torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music) {
+torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music,
+                                             const torch::Tensor& present) {
   const auto batch = trajectories.size(0), dancers = trajectories.size(1), frames = trajectories.size(2);
   // P: each dancer's own path through time, (B*C, T, 2) -> (B*C, T, H); batch_first output is not contiguous.
   const auto paths = std::get<0>(lstm_->forward(trajectories.reshape({batch * dancers, frames, 2})));
@@ -113,7 +118,10 @@ torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, 
       music.unsqueeze(1).expand({batch, dancers, frames, hidden}).reshape({batch, dancers * frames, hidden});
   const auto frame = torch::arange(frames, trajectories.options().dtype(torch::kLong));
   const auto lag = frame.unsqueeze(1) - frame.unsqueeze(0);  // (T, T): query frame - key frame
-  for (const auto& block : *blocks_) tokens = block->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, lag);
+  const auto key_bias = model::absent_key_bias(present, tokens.options());
+  for (const auto& block : *blocks_) {
+    tokens = block->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, lag, key_bias);
+  }
   return norm_out_(tokens).reshape({batch, dancers, frames, hidden});
 }
 
@@ -133,7 +141,8 @@ DanceBeatNavigatorImpl::DanceBeatNavigatorImpl(const DbnConfig& config) : config
   decoder_ = register_module("decoder", MlpDecoder(config_));
 }
 
-void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music) const {
+void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music,
+                                          const torch::Tensor& present) const {
   std::ostringstream problem;
   if (trajectories.dim() != 4 || trajectories.size(3) != 2) {
     problem << "trajectories must be (batch, dancers, frames, 2), got " << trajectories.sizes();
@@ -146,16 +155,18 @@ void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, con
     problem << "music must be (batch " << trajectories.size(0) << ", frames + step "
             << trajectories.size(2) + config_.step << ", music_dim " << config_.music_dim << "), got " << music.sizes();
   } else {
+    model::check_present(present, trajectories.size(0), trajectories.size(1), "DBN input");
     return;
   }
   throw Error("DBN input: " + problem.str());
 }
 
-torch::Tensor DanceBeatNavigatorImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music) {
-  check_inputs(trajectories, music);
+torch::Tensor DanceBeatNavigatorImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music,
+                                              const torch::Tensor& present) {
+  check_inputs(trajectories, music, present);
   const auto batch = trajectories.size(0), dancers = trajectories.size(1), frames = trajectories.size(2);
   const auto m = music_encoder_(music);                                             // (B, T + step, H)
-  const auto features = trajectory_encoder_(trajectories, m.narrow(1, 0, frames));  // (B, C, T, H)
+  const auto features = trajectory_encoder_(trajectories, m.narrow(1, 0, frames), present);  // (B, C, T, H)
   // The music of the frame being predicted, t + step, for every dancer.
   const auto target_music = m.narrow(1, config_.step, frames).unsqueeze(1).expand({batch, dancers, frames, m.size(-1)});
   return decoder_(torch::cat({features, target_music}, -1));  // (B, C, T, 2)

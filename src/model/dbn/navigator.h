@@ -37,17 +37,20 @@ TORCH_MODULE(MusicEncoder);
 // Tokens are (dancer, frame) pairs. Queries carry the music of their frame (the paper's M) on
 // top of the token's own state, so dancers at the same frame can look at different things;
 // keys and values are the position features (the paper's P). A token sees every dancer's
-// frames up to its own frame. B is a learned per-head bias on the frame lag i - j.
+// frames up to its own frame. B is a learned per-head bias on the frame lag i - j. Padding
+// dancers (model/dancer_mask.h) are never keys, so real dancers' outputs do not depend on them.
 class TrajectoryAttentionImpl : public torch::nn::Module {
  public:
   explicit TrajectoryAttentionImpl(const DbnConfig& config);
   // tokens (B, N = C*T, H) dancer-major (token d*T + t), music (B, N, H) the music feature of
-  // each token's frame, lag (T, T) long = query frame - key frame. Returns (B, N, H).
-  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& music, const torch::Tensor& lag);
+  // each token's frame, lag (T, T) long = query frame - key frame, key_bias (B, C) 0 or -inf
+  // per key dancer (model::absent_key_bias) or undefined. Returns (B, N, H).
+  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& music, const torch::Tensor& lag,
+                        const torch::Tensor& key_bias = {});
 
  private:
   torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
-                                 const torch::Tensor& lag);
+                                 const torch::Tensor& lag, const torch::Tensor& key_bias);
   torch::Tensor split_heads(const torch::Tensor& x, int64_t dancers) const;  // (B, C*T, H) -> (B, heads, C, T, d)
 
   int64_t heads_;
@@ -62,8 +65,10 @@ TORCH_MODULE(TrajectoryAttention);
 class TrajectoryEncoderImpl : public torch::nn::Module {
  public:
   explicit TrajectoryEncoderImpl(const DbnConfig& config);
-  // trajectories (B, C, T, 2), music (B, T, H) encoded music of the input frames -> (B, C, T, H)
-  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music);
+  // trajectories (B, C, T, 2), music (B, T, H) encoded music of the input frames, present
+  // (B, C) bool or undefined -> (B, C, T, H)
+  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music,
+                        const torch::Tensor& present = {});
 
  private:
   torch::nn::LSTM lstm_{nullptr};           // over time, one sequence per (sample, dancer)
@@ -90,14 +95,18 @@ class DanceBeatNavigatorImpl : public torch::nn::Module {
   explicit DanceBeatNavigatorImpl(const DbnConfig& config);
   // trajectories (B, C, T, 2) normalized, 1 <= C <= max_dancers, 1 <= T <= window;
   // music (B, T + step, music_dim) at motion rate, aligned with the trajectory's first frame.
+  // present: (B, C) bool, false for padding dancers (model/dancer_mask.h); undefined: all real.
+  // Every dancer is predicted, but a real dancer's prediction is the same whatever the padding
+  // holds, and the same as without the padding dancers (the LSTM and decoder run per dancer).
   // Returns (B, C, T, 2): output frame t is the predicted position at input frame t + step.
   // Shape errors throw troupe::Error.
-  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music);
+  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music,
+                        const torch::Tensor& present = {});
 
   const DbnConfig& config() const { return config_; }
 
  private:
-  void check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music) const;
+  void check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music, const torch::Tensor& present) const;
 
   DbnConfig config_;
   MusicEncoder music_encoder_{nullptr};

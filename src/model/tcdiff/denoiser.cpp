@@ -1,6 +1,7 @@
 #include "model/tcdiff/denoiser.h"
 
 #include "core/error.h"
+#include "model/dancer_mask.h"
 #include "motion/representation.h"
 
 namespace troupe::tcdiff {
@@ -13,16 +14,16 @@ DenoiserImpl::DenoiserImpl(const TcdiffConfig& config) : config_(config) {
   if (config.use_fusion_projection) fusion_projection_ = register_module("fusion_projection", FusionProjection(config));
   dancer_identity_ = register_module("dancer_identity", nn::Embedding(config.max_dancers, d));
   music_encoder_ = register_module("music_encoder", MusicEncoder(config));
-  time_mlp_ = register_module("time_mlp", nn::Sequential(nn::Linear(d, 4 * d), nn::Mish()));
+  time_mlp_ = register_module("time_mlp", nn::Sequential(nn::Linear(d, 4 * d), nn::Functional(mish_in_fp32)));
   to_time_vector_ = register_module("to_time_vector", nn::Linear(4 * d, d));
   to_time_tokens_ = register_module("to_time_tokens", nn::Linear(4 * d, 2 * d));
-  memory_norm_ = register_module("memory_norm", nn::LayerNorm(nn::LayerNormOptions({d})));
+  memory_norm_ = register_module("memory_norm", LayerNormFp32(nn::LayerNormOptions({d})));
   transformer_ = register_module("multi_dancer_transformer", MultiDancerTransformer(config));
 }
 
 torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
-                                    const torch::Tensor& keep_music) {
-  return denoise(x_t, encode_music(music, keep_music), t);
+                                    const torch::Tensor& keep_music, const torch::Tensor& present) {
+  return denoise(x_t, encode_music(music, keep_music), t, present);
 }
 
 EncodedMusic DenoiserImpl::encode_music(const torch::Tensor& music, const torch::Tensor& keep_music) {
@@ -32,7 +33,8 @@ EncodedMusic DenoiserImpl::encode_music(const torch::Tensor& music, const torch:
   return music_encoder_(music, keep_music);
 }
 
-torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t) {
+torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t,
+                                    const torch::Tensor& present) {
   const int64_t B = x_t.size(0), C = x_t.size(1), S = x_t.size(2), d = config_.latent_dim;
   if (C < 1 || C > config_.max_dancers)
     throw Error("the motion model serves 1 to " + std::to_string(config_.max_dancers) + " dancers, got " +
@@ -40,20 +42,21 @@ torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic
   TORCH_CHECK(x_t.size(3) == config_.frame_dim && music.tokens.size(0) == B && music.tokens.size(1) == S,
               "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") matching music tokens (B, S, d), got ",
               x_t.sizes(), " and ", music.tokens.sizes());
+  model::check_present(present, B, C, "denoiser input");
 
   // Individual agents -> group agent -> + who is who.
   auto tokens = input_projection_(x_t);  // (B, C, S, d)
-  if (fusion_projection_) tokens = fusion_projection_(tokens);
+  if (fusion_projection_) tokens = fusion_projection_(tokens, present);
   tokens = tokens + dancer_identity_(torch::arange(C, x_t.device())).view({1, C, 1, d});
 
   // Conditions: the music and the diffusion time; memory = [music tokens ; 2 time tokens].
-  const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d));
+  const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d).to(x_t.scalar_type()));
   const auto time_vector = to_time_vector_(time_hidden) + music.pooled;  // (B, d), drives FiLM
   const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
   const auto memory = memory_norm_(torch::cat({music.tokens, time_tokens}, 1));  // (B, S + 2, d)
 
   const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});
-  return transformer_(tokens, memory, time_vector, music.tokens, trajectory);
+  return transformer_(tokens, memory, time_vector, music.tokens, trajectory, present);
 }
 
 namespace {

@@ -18,14 +18,17 @@ class DenoiserImpl : public torch::nn::Module {
  public:
   explicit DenoiserImpl(const TcdiffConfig& config);
   // x_t (B, C, S, 151) noisy motion with the clean trajectory in channels 4-5,
-  // music (B, S, F), t (B,) integer diffusion times, keep_music (B,) bool
-  // -> x0 prediction (B, C, S, 151)
+  // music (B, S, F), t (B,) integer diffusion times, keep_music (B,) bool, present (B, C) bool
+  // (false: a padding dancer, model/dancer_mask.h) or undefined (all real)
+  // -> x0 prediction (B, C, S, 151). A real dancer's prediction does not depend on what the
+  // padding dancers hold; theirs is meaningless.
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
-                        const torch::Tensor& keep_music);
+                        const torch::Tensor& keep_music, const torch::Tensor& present = {});
   // The same in two halves, so a sampler encodes the music once for all its steps:
   // music (B, S, F), keep (B,) -> tokens; then x_t, t and those tokens -> x0.
   EncodedMusic encode_music(const torch::Tensor& music, const torch::Tensor& keep_music);
-  torch::Tensor denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t);
+  torch::Tensor denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t,
+                        const torch::Tensor& present = {});
 
   const TcdiffConfig& config() const { return config_; }
   // Parameter counts of the paper's parts (input/output, fusion, music, time, transformer, ...).
@@ -39,7 +42,7 @@ class DenoiserImpl : public torch::nn::Module {
   MusicEncoder music_encoder_{nullptr};
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::Linear to_time_vector_{nullptr}, to_time_tokens_{nullptr};
-  torch::nn::LayerNorm memory_norm_{nullptr};
+  LayerNormFp32 memory_norm_{nullptr};
   MultiDancerTransformer transformer_{nullptr};
 };
 TORCH_MODULE(Denoiser);

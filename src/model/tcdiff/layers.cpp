@@ -19,6 +19,15 @@ torch::Tensor Rotary::apply(const torch::Tensor& x) const {
   return x * cos.to(x.dtype()) + rotated * sin.to(x.dtype());
 }
 
+namespace {
+// Softmax over the last dimension of a tensor nothing else holds (fresh attention scores).
+// Without autograd it is computed in place: no second (B, h, Lq, Lk) tensor per attention.
+torch::Tensor softmax_last_dim(torch::Tensor& scores) {
+  if (torch::GradMode::is_enabled()) return torch::softmax(scores, -1);
+  return at::softmax_out(scores, scores, -1);
+}
+}  // namespace
+
 MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim, int64_t heads, double dropout) : heads_(heads) {
   TORCH_CHECK(dim % heads == 0 && (dim / heads) % 2 == 0, "attention: dim must split into even-sized heads");
   to_q_ = register_module("to_q", nn::Linear(dim, dim));
@@ -33,20 +42,36 @@ torch::Tensor MultiHeadAttentionImpl::split_heads(const torch::Tensor& x) const 
 }
 
 torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& queries, const torch::Tensor& keys_values,
-                                              const Rotary& rotary_q, const Rotary& rotary_k) {
+                                              const Rotary& rotary_q, const Rotary& rotary_k,
+                                              const torch::Tensor& key_bias) {
   const auto q = rotary_q.apply(split_heads(to_q_(queries)));
   const auto k = rotary_k.apply(split_heads(to_k_(keys_values)));
   const auto v = split_heads(to_v_(keys_values));
   const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
-  const auto weights = attention_dropout_(torch::softmax(torch::matmul(q, k.transpose(-1, -2)) * scale, -1));
+  // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
+  // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
+  auto scores = torch::matmul(q * scale, k.transpose(-1, -2));  // (B, h, Lq, Lk)
+  if (key_bias.defined()) {
+    scores = scores + key_bias.to(scores.dtype()).view({key_bias.size(0), 1, 1, key_bias.size(1)});
+  }
+  const auto weights = attention_dropout_(softmax_last_dim(scores));
   const auto out = torch::matmul(weights, v).transpose(1, 2).flatten(-2);  // (B, Lq, d)
   return to_out_(out);
 }
 
+torch::Tensor LayerNormFp32Impl::forward(const torch::Tensor& x) {
+  if (x.scalar_type() == torch::kFloat32) return torch::nn::LayerNormImpl::forward(x);
+  const auto fp32 = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat32) : t; };
+  return torch::layer_norm(fp32(x), options.normalized_shape(), fp32(weight), fp32(bias), options.eps())
+      .to(x.scalar_type());
+}
+
+torch::Tensor mish_in_fp32(const torch::Tensor& x) { return torch::mish(x.to(torch::kFloat32)).to(x.scalar_type()); }
+
 FilmImpl::FilmImpl(int64_t dim) { to_scale_shift_ = register_module("to_scale_shift", nn::Linear(dim, 2 * dim)); }
 
 torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& time) {
-  const auto scale_shift = to_scale_shift_(torch::mish(time)).unsqueeze(1).chunk(2, -1);
+  const auto scale_shift = to_scale_shift_(mish_in_fp32(time)).unsqueeze(1).chunk(2, -1);
   return (1 + scale_shift[0]) * y + scale_shift[1];
 }
 
@@ -66,8 +91,8 @@ torch::Tensor sinusoidal_time_embedding(const torch::Tensor& t, int64_t dim) {
 }
 
 EncoderLayerImpl::EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout) {
-  norm1_ = register_module("norm1", nn::LayerNorm(nn::LayerNormOptions({dim})));
-  norm2_ = register_module("norm2", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  norm1_ = register_module("norm1", LayerNormFp32(nn::LayerNormOptions({dim})));
+  norm2_ = register_module("norm2", LayerNormFp32(nn::LayerNormOptions({dim})));
   attention_ = register_module("attention", MultiHeadAttention(dim, heads, dropout));
   feed_forward_ = register_module("feed_forward", FeedForward(dim, ff_dim, dropout));
   dropout_ = register_module("dropout", nn::Dropout(dropout));
@@ -80,9 +105,9 @@ torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const Rotary& ro
 }
 
 DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout) {
-  norm_self_ = register_module("norm_self", nn::LayerNorm(nn::LayerNormOptions({dim})));
-  norm_cross_ = register_module("norm_cross", nn::LayerNorm(nn::LayerNormOptions({dim})));
-  norm_ff_ = register_module("norm_ff", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  norm_self_ = register_module("norm_self", LayerNormFp32(nn::LayerNormOptions({dim})));
+  norm_cross_ = register_module("norm_cross", LayerNormFp32(nn::LayerNormOptions({dim})));
+  norm_ff_ = register_module("norm_ff", LayerNormFp32(nn::LayerNormOptions({dim})));
   self_attention_ = register_module("self_attention", MultiHeadAttention(dim, heads, dropout));
   cross_attention_ = register_module("cross_attention", MultiHeadAttention(dim, heads, dropout));
   feed_forward_ = register_module("feed_forward", FeedForward(dim, ff_dim, dropout));
@@ -93,9 +118,10 @@ DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
 }
 
 torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
-                                        const Rotary& rotary_x, const Rotary& rotary_memory) {
+                                        const Rotary& rotary_x, const Rotary& rotary_memory,
+                                        const torch::Tensor& self_key_bias) {
   auto normed = norm_self_(x);
-  auto h = x + film_self_(dropout_(self_attention_(normed, normed, rotary_x, rotary_x)), time);
+  auto h = x + film_self_(dropout_(self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias)), time);
   h = h + film_cross_(dropout_(cross_attention_(norm_cross_(h), memory, rotary_x, rotary_memory)), time);
   return h + film_ff_(dropout_(feed_forward_(norm_ff_(h))), time);
 }

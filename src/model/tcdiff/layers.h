@@ -19,9 +19,10 @@ struct Rotary {
 class MultiHeadAttentionImpl : public torch::nn::Module {
  public:
   MultiHeadAttentionImpl(int64_t dim, int64_t heads, double dropout);
-  // queries (B, Lq, d), keys_values (B, Lk, d) -> (B, Lq, d)
+  // queries (B, Lq, d), keys_values (B, Lk, d), key_bias (B, Lk) added to every query's scores
+  // (0 or -inf, to mask keys out) or undefined -> (B, Lq, d)
   torch::Tensor forward(const torch::Tensor& queries, const torch::Tensor& keys_values, const Rotary& rotary_q,
-                        const Rotary& rotary_k);
+                        const Rotary& rotary_k, const torch::Tensor& key_bias = {});
 
  private:
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, L, d) -> (B, h, L, d/h)
@@ -30,6 +31,20 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
   torch::nn::Dropout attention_dropout_{nullptr};
 };
 TORCH_MODULE(MultiHeadAttention);
+
+// LayerNorm (the same parameters and results as torch::nn::LayerNorm) that normalizes inputs of
+// other types in fp32 and returns their type: libtorch 1.13's bf16 LayerNorm on the CPU is about
+// 15x slower than its fp32 one (docs/tcdiff.md "Speed").
+class LayerNormFp32Impl : public torch::nn::LayerNormImpl {
+ public:
+  using torch::nn::LayerNormImpl::LayerNormImpl;
+  torch::Tensor forward(const torch::Tensor& x);
+};
+TORCH_MODULE(LayerNormFp32);
+
+// Mish, computed in fp32 and returned in x's type: libtorch 1.13 has no bf16 Mish on the CPU
+// (diffusion/precision.h runs the model in bf16). It only sees the small (B, 4d) time features.
+torch::Tensor mish_in_fp32(const torch::Tensor& x);
 
 // Feature-wise linear modulation by the diffusion time: y -> (1 + gamma) * y + beta.
 class FilmImpl : public torch::nn::Module {
@@ -64,7 +79,7 @@ class EncoderLayerImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, const Rotary& rotary);
 
  private:
-  torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
+  LayerNormFp32 norm1_{nullptr}, norm2_{nullptr};
   MultiHeadAttention attention_{nullptr};
   FeedForward feed_forward_{nullptr};
   torch::nn::Dropout dropout_{nullptr};
@@ -76,12 +91,13 @@ TORCH_MODULE(EncoderLayer);
 class DecoderBlockImpl : public torch::nn::Module {
  public:
   DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
-  // x (B, L, d), memory (B, M, d), time (B, d)
+  // x (B, L, d), memory (B, M, d), time (B, d), self_key_bias (B, L) or undefined: the
+  // self-attention's key mask (padding dancers' tokens)
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
-                        const Rotary& rotary_x, const Rotary& rotary_memory);
+                        const Rotary& rotary_x, const Rotary& rotary_memory, const torch::Tensor& self_key_bias = {});
 
  private:
-  torch::nn::LayerNorm norm_self_{nullptr}, norm_cross_{nullptr}, norm_ff_{nullptr};
+  LayerNormFp32 norm_self_{nullptr}, norm_cross_{nullptr}, norm_ff_{nullptr};
   MultiHeadAttention self_attention_{nullptr}, cross_attention_{nullptr};
   FeedForward feed_forward_{nullptr};
   Film film_self_{nullptr}, film_cross_{nullptr}, film_ff_{nullptr};

@@ -13,9 +13,11 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
  public:
   explicit MultiDancerTransformerImpl(const TcdiffConfig& config);
   // tokens (B, C, S, d), memory (B, M, d), time (B, d), music (B, S, d),
-  // trajectory (B, C, S, 2) -> x0 (B, C, S, 151)
+  // trajectory (B, C, S, 2), present (B, C) bool or undefined -> x0 (B, C, S, 151).
+  // Padding dancers' tokens are never keys of the self-attention; every other part works per
+  // token, so a real dancer's output does not depend on the padding.
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
-                        const torch::Tensor& music, const torch::Tensor& trajectory);
+                        const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {});
 
  private:
   int64_t head_dim_;

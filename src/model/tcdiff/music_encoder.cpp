@@ -13,7 +13,7 @@ MusicEncoderImpl::MusicEncoderImpl(const TcdiffConfig& config) : heads_(config.h
   for (int64_t i = 0; i < config.music_encoder_layers; ++i)
     layers_->push_back(EncoderLayer(d, config.heads, config.ff_dim, config.dropout));
   pool_projection_ = register_module(
-      "pool_projection", nn::Sequential(nn::LayerNorm(nn::LayerNormOptions({d})), nn::Linear(d, d), nn::SiLU(),
+      "pool_projection", nn::Sequential(LayerNormFp32(nn::LayerNormOptions({d})), nn::Linear(d, d), nn::SiLU(),
                                         nn::Linear(d, d)));
   null_tokens_ = register_parameter("null_tokens", torch::randn({1, 1, d}));
   null_pooled_ = register_parameter("null_pooled", torch::randn({1, d}));

@@ -1,2 +1,2 @@
-troupe_add_gtest(troupe_tcdiff_tests SOURCES denoiser_test.cpp LIBS troupe_tcdiff)
+troupe_add_gtest(troupe_tcdiff_tests SOURCES denoiser_test.cpp layers_test.cpp padding_test.cpp LIBS troupe_tcdiff)
 troupe_use_torch(troupe_tcdiff_tests)

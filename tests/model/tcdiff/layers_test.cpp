@@ -1,0 +1,81 @@
+// Building blocks with fast paths: the attention (scale folded into q, softmax in place without
+// autograd) computes the textbook softmax(q k^T / sqrt(d_head) + key bias) v, with and without
+// autograd; LayerNorm and Mish run bf16 inputs in fp32 and give fp32 inputs the library's result.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "model/tcdiff/layers.h"
+
+namespace troupe::tcdiff {
+namespace {
+
+// softmax(q k^T / sqrt(d_head)) v from the module's own weights, written out step by step.
+torch::Tensor reference_attention(MultiHeadAttention& attention, int64_t heads, const torch::Tensor& queries,
+                                  const torch::Tensor& keys_values, const Rotary& rotary_q, const Rotary& rotary_k,
+                                  const torch::Tensor& key_bias) {
+  const auto p = attention->named_parameters();
+  const auto project = [&](const std::string& name, const torch::Tensor& x) {
+    return torch::nn::functional::linear(x, p[name + ".weight"], p[name + ".bias"]);
+  };
+  const auto split = [&](const torch::Tensor& x) { return x.view({x.size(0), x.size(1), heads, -1}).transpose(1, 2); };
+  const auto q = rotary_q.apply(split(project("to_q", queries)));
+  const auto k = rotary_k.apply(split(project("to_k", keys_values)));
+  const auto v = split(project("to_v", keys_values));
+  const auto scores = torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(double(q.size(-1)));
+  const auto weights = torch::softmax(scores + key_bias.view({key_bias.size(0), 1, 1, -1}), -1);
+  return project("to_out", torch::matmul(weights, v).transpose(1, 2).reshape({queries.size(0), queries.size(1), -1}));
+}
+
+void expect_textbook_attention(int64_t dim, int64_t heads) {
+  torch::manual_seed(4);
+  MultiHeadAttention attention(dim, heads, 0.0);
+  const auto queries = torch::randn({2, 9, dim}), memory = torch::randn({2, 5, dim});
+  const auto rotary_q = Rotary::at_positions(torch::arange(9), dim / heads);
+  const auto rotary_k = Rotary::at_positions(torch::arange(5), dim / heads);
+  auto key_bias = torch::zeros({2, 5});
+  key_bias[1][4] = -std::numeric_limits<float>::infinity();  // the second sample's last key is masked out
+  const auto expected = reference_attention(attention, heads, queries, memory, rotary_q, rotary_k, key_bias);
+  const auto with_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
+  ASSERT_TRUE(with_grad.requires_grad());
+  with_grad.sum().backward();  // the autograd path still differentiates
+  torch::NoGradGuard no_grad;
+  const auto without_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
+  EXPECT_TRUE(torch::allclose(with_grad, expected, 1e-5, 1e-6)) << (with_grad - expected).abs().max();
+  EXPECT_TRUE(torch::equal(without_grad, with_grad.detach()));
+}
+
+TEST(MultiHeadAttention, EqualsTheTextbookFormulaWithAndWithoutAutograd) {
+  expect_textbook_attention(32, 2);  // head dim 16: scale 1/4, a power of two
+  expect_textbook_attention(24, 2);  // head dim 12: scale 1/sqrt(12), rounding differs
+}
+
+TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {
+  torch::manual_seed(5);
+  LayerNormFp32 norm(torch::nn::LayerNormOptions({16}));
+  torch::nn::LayerNorm library(torch::nn::LayerNormOptions({16}));
+  torch::NoGradGuard no_grad;
+  for (auto* tensor : {&norm->weight, &norm->bias}) tensor->uniform_(-1, 1);
+  library->weight.copy_(norm->weight);
+  library->bias.copy_(norm->bias);
+  const auto x = torch::randn({3, 16}) * 4 + 2;
+  EXPECT_TRUE(torch::equal(norm(x), library(x)));
+  norm->to(torch::kBFloat16);
+  const auto x16 = x.to(torch::kBFloat16);
+  const auto y16 = norm(x16);
+  ASSERT_EQ(y16.scalar_type(), torch::kBFloat16);
+  const auto in_fp32 = torch::layer_norm(x16.to(torch::kFloat32), {16}, norm->weight.to(torch::kFloat32),
+                                         norm->bias.to(torch::kFloat32));
+  EXPECT_TRUE(torch::equal(y16, in_fp32.to(torch::kBFloat16)));
+}
+
+TEST(MishInFp32, KeepsTheInputTypeAndEqualsMishInFp32) {
+  const auto x = torch::linspace(-4, 4, 33);
+  EXPECT_TRUE(torch::equal(mish_in_fp32(x), torch::mish(x)));
+  const auto x16 = x.to(torch::kBFloat16);
+  EXPECT_TRUE(torch::equal(mish_in_fp32(x16), torch::mish(x16.to(torch::kFloat32)).to(torch::kBFloat16)));
+}
+
+}  // namespace
+}  // namespace troupe::tcdiff
