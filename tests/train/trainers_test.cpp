@@ -233,17 +233,20 @@ double term(const LossTerms& terms, const std::string& name) {
   return 0;
 }
 
+// The validation of a tiny DBN freshly initialised from `seed` (batch 2).
+LossTerms fresh_validation(const data::DatasetCache& cache, uint64_t seed) {
+  DbnTrainOptions options;
+  options.batch = 2;
+  torch::manual_seed(seed);
+  DbnTrainer trainer(cache, tiny_dbn(), options);
+  return trainer.validate();
+}
+
 // The held-still baseline (the last seed frame repeated) scores the data, not the model: two
 // differently initialised DBNs get the same baseline and different roll-out errors.
 TEST(DbnTrainer, HeldStillBaselineDependsOnTheDataAlone) {
   const auto cache = data::DatasetCache::open(Caches::cache("mixed"));
-  DbnTrainOptions options;
-  options.batch = 2;
-  torch::manual_seed(1);
-  DbnTrainer first(cache, tiny_dbn(), options);
-  torch::manual_seed(2);
-  DbnTrainer second(cache, tiny_dbn(), options);
-  const LossTerms a = first.validate(), b = second.validate();
+  const LossTerms a = fresh_validation(cache, 1), b = fresh_validation(cache, 2);
   EXPECT_GT(term(a, "still_ade_m"), 0.0) << "Troupe-Synth dancers move";
   EXPECT_GT(term(a, "still_fde_m"), term(a, "still_ade_m")) << "the error of a held position grows with time";
   EXPECT_EQ(term(a, "still_ade_m"), term(b, "still_ade_m"));
@@ -258,13 +261,7 @@ TEST(DbnTrainer, ValidationOnAPaddedCacheSeesOnlyTheRealDancers) {
   const auto padded = data::DatasetCache::open(Caches::cache("padded"));
   const auto plain = data::DatasetCache::open(Caches::cache("mixed"));
   EXPECT_EQ(padded.dancer_counts("val"), std::vector<int64_t>{3});
-  DbnTrainOptions options;
-  options.batch = 2;
-  torch::manual_seed(3);
-  DbnTrainer on_padded(padded, tiny_dbn(), options);
-  torch::manual_seed(3);
-  DbnTrainer on_plain(plain, tiny_dbn(), options);
-  const LossTerms a = on_padded.validate(), b = on_plain.validate();
+  const LossTerms a = fresh_validation(padded, 3), b = fresh_validation(plain, 3);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].first, b[i].first);
