@@ -9,7 +9,8 @@ using torch::indexing::Slice;
 TrajectoryDiffusion::TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer)
     : denoiser_(std::move(denoiser)),
       normalizer_(std::move(normalizer)),
-      schedule_(NoiseSchedule::cosine(denoiser_->config().diffusion_steps)) {}
+      schedule_(NoiseSchedule::cosine(denoiser_->config().diffusion_steps)),
+      denoiser_dtype_(denoiser_->parameters().front().scalar_type()) {}
 
 torch::Tensor TrajectoryDiffusion::with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const {
   if (denoiser_->config().one_stage_baseline) return x;
@@ -37,13 +38,11 @@ MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const
   return motion_losses(predicted, x0, normalizer_, config, present);
 }
 
-torch::ScalarType TrajectoryDiffusion::denoiser_dtype() const { return denoiser_->parameters().front().scalar_type(); }
-
 tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(const torch::Tensor& music) {
   const int64_t B = music.size(0);
   const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(music.device());
   const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
-  return denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype()), keep);
+  return denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype_), keep);
 }
 
 torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music,
@@ -51,7 +50,7 @@ torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcd
   const int64_t B = x_t.size(0);
   const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
   const auto both_present = present.defined() ? torch::cat({present, present}) : torch::Tensor();
-  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}).to(denoiser_dtype()), guidance_music, times, both_present)
+  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}).to(denoiser_dtype_), guidance_music, times, both_present)
                         .to(x_t.scalar_type());
   const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
   return unconditional + weight * (conditional - unconditional);

@@ -50,12 +50,13 @@ class TrajectoryDiffusion {
   const NoiseSchedule& schedule() const { return schedule_; }
 
  private:
-  torch::ScalarType denoiser_dtype() const;  // fp32, or bf16 for a denoiser_in(.., kBf16) copy
   torch::Tensor with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const;
   torch::Tensor with_known_prefix(const torch::Tensor& x, const torch::Tensor& known, int64_t t) const;
   tcdiff::Denoiser denoiser_;
   motion::Normalizer normalizer_;
   NoiseSchedule schedule_;
+  // fp32, or bf16 for a denoiser_in(.., kBf16) copy; read once, not from the parameter list per step.
+  torch::ScalarType denoiser_dtype_;
 };
 
 }  // namespace troupe::diffusion
