@@ -1,18 +1,14 @@
 #include "model/dbn/navigator.h"
 
 #include <cmath>
-#include <limits>
 #include <sstream>
-#include <vector>
 
 #include "core/error.h"
 #include "model/dancer_mask.h"
+#include "model/dbn/causal_attention.h"
 
 namespace troupe::dbn {
 namespace nn = torch::nn;
-
-// Query-frame chunks per attention call (see causal_attention); any value gives the same result.
-constexpr int64_t kQueryChunks = 4;
 
 torch::Tensor sinusoidal_encoding(int64_t count, int64_t dim, const torch::TensorOptions& options) {
   const auto position = torch::arange(count, options).unsqueeze(1);  // (count, 1)
@@ -46,52 +42,26 @@ TrajectoryAttentionImpl::TrajectoryAttentionImpl(const DbnConfig& c) : heads_(c.
   dropout_ = register_module("dropout", nn::Dropout(c.dropout));
 }
 
-torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x, int64_t dancers) const {
-  return x.reshape({x.size(0), dancers, x.size(1) / dancers, heads_, -1}).permute({0, 3, 1, 2, 4});
+torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x) const {
+  return x.view({x.size(0), x.size(1), heads_, -1}).transpose(1, 2);
 }
 
 torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
-                                                        const torch::Tensor& lag, const torch::Tensor& key_bias) {
-  const auto batch = queries_in.size(0), tokens = queries_in.size(1), frames = lag.size(0), dancers = tokens / frames;
+                                                        int64_t frames, const torch::Tensor& present) {
+  const auto batch = queries_in.size(0), tokens = queries_in.size(1);
   const auto head_dim = queries_in.size(-1) / heads_;
-  // (B, heads, C, T, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
-  const auto q = split_heads(query_(queries_in), dancers) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
-  const auto k = split_heads(key_(keys_in), dancers);
-  const auto v = split_heads(value_(keys_in), dancers);
-  // B + mask per (query frame, key frame): the bias at their lag, and -inf where the key's frame
-  // is later than the query's (mask_ij of Eq. 3). Lag 0 is always allowed, so no row is fully
-  // masked. (heads, T, T), broadcast over the dancers of both tokens rather than built (N, N).
-  const auto bias = lag_bias_.index_select(1, lag.clamp_min(0).flatten())
-                        .view({heads_, frames, frames})
-                        .masked_fill(lag < 0, -std::numeric_limits<float>::infinity());
-  // Padding dancers as keys: (B, C) -> (B, 1, 1, 1, C, 1) over the score layout below.
-  const auto dancer_bias = key_bias.defined() ? key_bias.view({batch, 1, 1, 1, dancers, 1}) : torch::Tensor();
-  // The scores are the cost (B x heads x N x N floats), and the mask zeroes half of them, so the
-  // query frames go in chunks that each score only the key frames up to their last frame.
-  const auto chunk = (frames + kQueryChunks - 1) / kQueryChunks;
-  std::vector<torch::Tensor> outputs;
-  for (int64_t first = 0; first < frames; first += chunk) {
-    const auto count = std::min(chunk, frames - first), seen = first + count;
-    const auto qc = q.narrow(3, first, count).reshape({batch, heads_, dancers * count, head_dim});
-    const auto kc = k.narrow(3, 0, seen).reshape({batch, heads_, dancers * seen, head_dim});
-    const auto vc = v.narrow(3, 0, seen).reshape({batch, heads_, dancers * seen, head_dim});
-    // (B, heads, C, count, C, seen) + (1, heads, 1, count, 1, seen). Out of place: an in-place add
-    // on this view would make autograd copy the whole score gradient.
-    const auto chunk_bias = bias.narrow(1, first, count).narrow(2, 0, seen).unsqueeze(0).unsqueeze(2).unsqueeze(4);
-    auto scores =
-        torch::matmul(qc, kc.transpose(-2, -1)).view({batch, heads_, dancers, count, dancers, seen}) + chunk_bias;
-    if (dancer_bias.defined()) scores = scores + dancer_bias;
-    const auto weights = torch::softmax(scores.view({batch, heads_, dancers * count, dancers * seen}), -1);
-    outputs.push_back(torch::matmul(weights, vc).view({batch, heads_, dancers, count, head_dim}));
-  }
-  const auto y = torch::cat(outputs, 3);  // (B, heads, C, T, d)
-  return out_(y.permute({0, 2, 3, 1, 4}).reshape({batch, tokens, -1}));
+  // (B, heads, N, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
+  const auto q = split_heads(query_(queries_in)) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
+  const auto k = split_heads(key_(keys_in));
+  const auto v = split_heads(value_(keys_in));
+  const auto y = causal_trajectory_attention(q, k, v, lag_bias_, present, frames);  // (B, heads, N, d)
+  return out_(y.transpose(1, 2).reshape({batch, tokens, -1}));
 }
 
-torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music,
-                                               const torch::Tensor& lag, const torch::Tensor& key_bias) {
+torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
+                                               const torch::Tensor& present) {
   const auto normed = norm_attention_(tokens);
-  auto h = tokens + dropout_(causal_attention(normed + music, normed, lag, key_bias));
+  auto h = tokens + dropout_(causal_attention(normed + music, normed, frames, present));
   return h + dropout_(mlp_->forward(norm_mlp_(h)));
 }
 
@@ -116,11 +86,8 @@ torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, 
                     .reshape({batch, dancers * frames, hidden});
   const auto token_music =
       music.unsqueeze(1).expand({batch, dancers, frames, hidden}).reshape({batch, dancers * frames, hidden});
-  const auto frame = torch::arange(frames, trajectories.options().dtype(torch::kLong));
-  const auto lag = frame.unsqueeze(1) - frame.unsqueeze(0);  // (T, T): query frame - key frame
-  const auto key_bias = model::absent_key_bias(present, tokens.options());
   for (const auto& block : *blocks_) {
-    tokens = block->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, lag, key_bias);
+    tokens = block->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, frames, present);
   }
   return norm_out_(tokens).reshape({batch, dancers, frames, hidden});
 }

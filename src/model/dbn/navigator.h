@@ -43,15 +43,15 @@ class TrajectoryAttentionImpl : public torch::nn::Module {
  public:
   explicit TrajectoryAttentionImpl(const DbnConfig& config);
   // tokens (B, N = C*T, H) dancer-major (token d*T + t), music (B, N, H) the music feature of
-  // each token's frame, lag (T, T) long = query frame - key frame, key_bias (B, C) 0 or -inf
-  // per key dancer (model::absent_key_bias) or undefined. Returns (B, N, H).
-  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& music, const torch::Tensor& lag,
-                        const torch::Tensor& key_bias = {});
+  // each token's frame, T frames per dancer, present (B, C) bool (false: a padding dancer, never
+  // a key) or undefined. Returns (B, N, H).
+  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
+                        const torch::Tensor& present = {});
 
  private:
-  torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
-                                 const torch::Tensor& lag, const torch::Tensor& key_bias);
-  torch::Tensor split_heads(const torch::Tensor& x, int64_t dancers) const;  // (B, C*T, H) -> (B, heads, C, T, d)
+  torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in, int64_t frames,
+                                 const torch::Tensor& present);
+  torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, N, H) -> (B, heads, N, d)
 
   int64_t heads_;
   torch::nn::LayerNorm norm_attention_{nullptr}, norm_mlp_{nullptr};

@@ -1,0 +1,187 @@
+#include "model/dbn/causal_attention.h"
+
+#include <ATen/Parallel.h>
+
+#include <limits>
+#include <vector>
+
+#include "model/dancer_mask.h"
+#include "model/dbn/causal_attention_kernel.h"
+
+namespace troupe::dbn {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Reference: libtorch operations.
+
+// The mask zeroes about half of the scores, so query frames go in chunks that each score only
+// the key frames up to their own last frame (3/8 of the scores skipped with 4 chunks).
+constexpr int64_t kQueryChunks = 4;
+
+// (heads, T, T): B at each (query frame, key frame) lag, -inf where the key frame is later
+// (mask_ij of Eq. 3). Lag 0 is always allowed, so no row is fully masked.
+torch::Tensor lag_bias_matrix(const torch::Tensor& lag_bias, int64_t frames) {
+  const auto frame = torch::arange(frames, lag_bias.options().dtype(torch::kLong));
+  const auto lag = frame.unsqueeze(1) - frame.unsqueeze(0);
+  return lag_bias.index_select(1, lag.clamp_min(0).flatten())
+      .view({lag_bias.size(0), frames, frames})
+      .masked_fill(lag < 0, -std::numeric_limits<float>::infinity());
+}
+
+// The real dancers of each sample, which are the only keys.
+std::vector<std::vector<int64_t>> key_dancers_of(const torch::Tensor& present) {
+  const auto mask = present.to(torch::kCPU, torch::kBool).contiguous();
+  const auto accessor = mask.accessor<bool, 2>();
+  std::vector<std::vector<int64_t>> keys(static_cast<size_t>(mask.size(0)));
+  for (int64_t b = 0; b < mask.size(0); ++b) {
+    for (int64_t c = 0; c < mask.size(1); ++c) {
+      if (accessor[b][c]) keys[static_cast<size_t>(b)].push_back(c);
+    }
+  }
+  return keys;
+}
+
+// (heads, W) -> (heads, T) with [h, T - 1 - l] = B[h, l], contiguous.
+torch::Tensor reversed_bias_of(const torch::Tensor& lag_bias, int64_t frames) {
+  return lag_bias.narrow(1, 0, frames).flip({1}).contiguous();
+}
+
+// HeadKeys' layout back to (tokens, d) rows for dk and dv, and per frame lag for B (reversed).
+void scatter_key_gradients(const kernel::HeadKeys& keys, const kernel::HeadGradients& grad, int64_t dim, float* dk,
+                           float* dv, float* d_reversed_bias) {
+  for (int64_t j = 0; j < keys.size(); ++j) {
+    const int64_t token = keys.token_of(j);
+    for (int64_t c = 0; c < dim; ++c) {
+      dk[token * dim + c] = grad.dkt[static_cast<size_t>(c * keys.size() + j)];
+      dv[token * dim + c] = grad.dvt[static_cast<size_t>(c * keys.size() + j)];
+    }
+    d_reversed_bias[keys.frame_of(j)] += grad.d_bias[static_cast<size_t>(j)];
+  }
+}
+
+// Runs `work(task, queries, keys)` for every (sample, head) task in parallel.
+template <typename Work>
+void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                   const torch::Tensor& reversed_bias, const std::vector<std::vector<int64_t>>& key_dancers,
+                   int64_t frames, const Work& work) {
+  const int64_t heads = q.size(1), tokens = q.size(2), dim = q.size(3);
+  const float *q_data = q.data_ptr<float>(), *k_data = k.data_ptr<float>(), *v_data = v.data_ptr<float>();
+  const float* bias_data = reversed_bias.data_ptr<float>();
+  at::parallel_for(0, q.size(0) * heads, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t offset = task * tokens * dim;
+      const kernel::HeadKeys keys(k_data + offset, v_data + offset, bias_data + (task % heads) * frames,
+                                  key_dancers[static_cast<size_t>(task / heads)], frames, dim);
+      kernel::HeadQueries queries;
+      queries.frames = frames;
+      queries.dim = dim;
+      queries.tokens = tokens;
+      queries.q = q_data + offset;
+      work(task, queries, keys);
+    }
+  });
+}
+
+class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttention> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q_in,
+                               const torch::Tensor& k_in, const torch::Tensor& v_in, const torch::Tensor& lag_bias,
+                               const torch::Tensor& present, int64_t frames) {
+    const auto q = q_in.contiguous(), k = k_in.contiguous(), v = v_in.contiguous();
+    const auto reversed_bias = reversed_bias_of(lag_bias, frames);
+    auto out = torch::empty_like(q);
+    auto log_sum_exp = torch::empty({q.size(0), q.size(1), q.size(2)}, q.options());
+    const int64_t tokens = q.size(2), dim = q.size(3);
+    float *out_data = out.data_ptr<float>(), *lse_data = log_sum_exp.data_ptr<float>();
+    for_each_head(q, k, v, reversed_bias, key_dancers_of(present), frames,
+                  [&](int64_t task, const kernel::HeadQueries& queries, const kernel::HeadKeys& keys) {
+                    kernel::attention_forward(queries, keys, out_data + task * tokens * dim, lse_data + task * tokens);
+                  });
+    ctx->save_for_backward({q, k, v, reversed_bias, out, log_sum_exp, present});
+    ctx->saved_data["frames"] = frames;
+    ctx->saved_data["window"] = lag_bias.size(1);
+    return out;
+  }
+
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad_outputs) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &q = saved[0], &k = saved[1], &v = saved[2], &reversed_bias = saved[3], &out = saved[4],
+               &log_sum_exp = saved[5], &present = saved[6];
+    const int64_t frames = ctx->saved_data["frames"].toInt(), window = ctx->saved_data["window"].toInt();
+    const auto d_out = grad_outputs[0].contiguous();
+    const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), dim = q.size(3);
+    // Padding dancers' keys and values get no gradient, so dk and dv start at zero.
+    auto dq = torch::empty_like(q), dk = torch::zeros_like(k), dv = torch::zeros_like(v);
+    auto d_reversed_bias = torch::zeros({batch, heads, frames}, q.options());  // per task, summed below
+    const float *out_data = out.data_ptr<float>(), *lse_data = log_sum_exp.data_ptr<float>(),
+                *d_out_data = d_out.data_ptr<float>();
+    float *dq_data = dq.data_ptr<float>(), *dk_data = dk.data_ptr<float>(), *dv_data = dv.data_ptr<float>(),
+          *db_data = d_reversed_bias.data_ptr<float>();
+    for_each_head(q, k, v, reversed_bias, key_dancers_of(present), frames,
+                  [&](int64_t task, const kernel::HeadQueries& queries, const kernel::HeadKeys& keys) {
+                    const int64_t offset = task * tokens * dim;
+                    kernel::HeadGradients grad(keys, dim);
+                    grad.dq = dq_data + offset;
+                    kernel::attention_backward(queries, keys, out_data + offset, lse_data + task * tokens,
+                                               d_out_data + offset, grad);
+                    scatter_key_gradients(keys, grad, dim, dk_data + offset, dv_data + offset, db_data + task * frames);
+                  });
+    auto d_lag_bias = torch::zeros({heads, window}, q.options());
+    d_lag_bias.narrow(1, 0, frames).copy_(d_reversed_bias.sum(0).flip({1}));
+    return {dq, dk, dv, d_lag_bias, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+bool fused_kernel_applies(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                          const torch::Tensor& lag_bias) {
+  for (const auto* t : {&q, &k, &v, &lag_bias}) {
+    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+torch::Tensor causal_trajectory_attention_reference(const torch::Tensor& q, const torch::Tensor& k,
+                                                    const torch::Tensor& v, const torch::Tensor& lag_bias,
+                                                    const torch::Tensor& present, int64_t frames) {
+  const auto batch = q.size(0), heads = q.size(1), dancers = q.size(2) / frames, dim = q.size(3);
+  const auto q5 = q.reshape({batch, heads, dancers, frames, dim});
+  const auto k5 = k.reshape({batch, heads, dancers, frames, dim});
+  const auto v5 = v.reshape({batch, heads, dancers, frames, dim});
+  const auto bias = lag_bias_matrix(lag_bias, frames);
+  // Padding dancers as keys: (B, C) -> (B, 1, 1, 1, C, 1) over the score layout below.
+  const auto key_bias = model::absent_key_bias(present, q.options());
+  const auto dancer_bias = key_bias.defined() ? key_bias.view({batch, 1, 1, 1, dancers, 1}) : torch::Tensor();
+  const auto chunk = (frames + kQueryChunks - 1) / kQueryChunks;
+  std::vector<torch::Tensor> outputs;
+  for (int64_t first = 0; first < frames; first += chunk) {
+    const auto count = std::min(chunk, frames - first), seen = first + count;
+    const auto qc = q5.narrow(3, first, count).reshape({batch, heads, dancers * count, dim});
+    const auto kc = k5.narrow(3, 0, seen).reshape({batch, heads, dancers * seen, dim});
+    const auto vc = v5.narrow(3, 0, seen).reshape({batch, heads, dancers * seen, dim});
+    // (B, heads, C, count, C, seen) + (1, heads, 1, count, 1, seen). Out of place: an in-place add
+    // on this view would make autograd copy the whole score gradient.
+    const auto chunk_bias = bias.narrow(1, first, count).narrow(2, 0, seen).unsqueeze(0).unsqueeze(2).unsqueeze(4);
+    auto scores =
+        torch::matmul(qc, kc.transpose(-2, -1)).view({batch, heads, dancers, count, dancers, seen}) + chunk_bias;
+    if (dancer_bias.defined()) scores = scores + dancer_bias;
+    const auto weights = torch::softmax(scores.view({batch, heads, dancers * count, dancers * seen}), -1);
+    outputs.push_back(torch::matmul(weights, vc).view({batch, heads, dancers, count, dim}));
+  }
+  return torch::cat(outputs, 3).reshape({batch, heads, dancers * frames, dim});
+}
+
+torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                                          const torch::Tensor& lag_bias, const torch::Tensor& present, int64_t frames) {
+  if (!fused_kernel_applies(q, k, v, lag_bias)) {
+    return causal_trajectory_attention_reference(q, k, v, lag_bias, present, frames);
+  }
+  const auto dancers = q.size(2) / frames;
+  const auto all_present = torch::ones({q.size(0), dancers}, torch::kBool);
+  return FusedCausalAttention::apply(q, k, v, lag_bias, present.defined() ? present : all_present, frames);
+}
+
+}  // namespace troupe::dbn

@@ -1,0 +1,63 @@
+#pragma once
+// The fused CPU kernel behind causal_trajectory_attention (causal_attention.h), on plain float
+// arrays. One call handles one (sample, head): one query row at a time, its scores against the
+// keys it may see live in a small buffer, never as an (N, N) matrix, and the backward pass
+// recomputes them. Torch-free, so that it compiles with the flags that let its loops vectorise.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace troupe::dbn::kernel {
+
+// One (sample, head)'s keys, values and bias B, laid out so that the keys a query at frame t
+// may see are a prefix: key dancers are only the real ones (r = 0..R-1), keys go frame-major
+// (key j = m * R + r is real dancer r at frame m), and channels are rows (kt[c * R*T + j]), so
+// every inner loop runs over consecutive keys.
+class HeadKeys {
+ public:
+  // k, v: (tokens, d) rows, token c*T + t; reversed_bias (T): [T - 1 - l] = B[h, l];
+  // key_dancers: the real dancers, ascending.
+  HeadKeys(const float* k, const float* v, const float* reversed_bias, const std::vector<int64_t>& key_dancers,
+           int64_t frames, int64_t dim);
+
+  int64_t size() const { return size_; }
+  int64_t dancers() const { return dancers_; }
+  // A query at frame t sees key frames 0..t of every real dancer: the first `visible(t)` keys.
+  int64_t visible(int64_t t) const { return (t + 1) * dancers_; }
+  const float* key_channel(int64_t c) const { return kt_.data() + c * size_; }
+  const float* value_channel(int64_t c) const { return vt_.data() + c * size_; }
+  // B at lag t - m for each visible key (of frame m).
+  const float* bias_for(int64_t t) const { return bias_.data() + (frames_ - 1 - t) * dancers_; }
+  // The (tokens, d) row of key j, and the frame it is at.
+  int64_t token_of(int64_t j) const { return key_dancers_[static_cast<size_t>(j % dancers_)] * frames_ + j / dancers_; }
+  int64_t frame_of(int64_t j) const { return j / dancers_; }
+
+ private:
+  int64_t frames_, dancers_, size_;
+  std::vector<int64_t> key_dancers_;
+  std::vector<float> kt_, vt_, bias_;
+};
+
+// One (sample, head)'s queries: (tokens, d) rows, token c*T + t, already scaled by 1/sqrt(d).
+struct HeadQueries {
+  int64_t frames = 0, dim = 0, tokens = 0;
+  const float* q = nullptr;
+};
+
+// out (tokens, d) = softmax over the visible keys of q k^T + B, times v; log_sum_exp (tokens)
+// keeps each row's normaliser for the backward pass.
+void attention_forward(const HeadQueries& queries, const HeadKeys& keys, float* out, float* log_sum_exp);
+
+// Gradients of one (sample, head): dq in (tokens, d) rows, the key side in HeadKeys' layout
+// (accumulated, so they start at zero).
+struct HeadGradients {
+  HeadGradients(const HeadKeys& keys, int64_t dim);
+  float* dq = nullptr;
+  std::vector<float> dkt, dvt, d_bias;
+};
+
+// From the forward's out and log_sum_exp and the output gradient d_out (tokens, d).
+void attention_backward(const HeadQueries& queries, const HeadKeys& keys, const float* out, const float* log_sum_exp,
+                        const float* d_out, HeadGradients& grad);
+
+}  // namespace troupe::dbn::kernel

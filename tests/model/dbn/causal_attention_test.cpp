@@ -1,0 +1,134 @@
+// The fused CPU attention kernel against two independent computations of Eq. 3: a loop over
+// every (query, key) pair written straight from the formula, and the libtorch-operation
+// reference (the CUDA path), for outputs and for the gradients of q, k, v and B.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <limits>
+#include <string>
+
+#include "model/dbn/causal_attention.h"
+
+namespace troupe::dbn {
+namespace {
+
+struct Case {
+  int64_t batch, heads, dancers, frames, dim, window;
+};
+
+struct Inputs {
+  torch::Tensor q, k, v, lag_bias, present;
+};
+
+Inputs random_inputs(const Case& c, bool with_padding, uint64_t seed) {
+  torch::manual_seed(seed);
+  const auto tokens = c.dancers * c.frames;
+  Inputs in;
+  in.q = torch::randn({c.batch, c.heads, tokens, c.dim}).requires_grad_();
+  in.k = torch::randn({c.batch, c.heads, tokens, c.dim}).requires_grad_();
+  in.v = torch::randn({c.batch, c.heads, tokens, c.dim}).requires_grad_();
+  in.lag_bias = (2.0 * torch::randn({c.heads, c.window})).requires_grad_();
+  if (with_padding) {
+    // Sample b keeps its first max(1, C - b) dancers.
+    in.present = torch::ones({c.batch, c.dancers}, torch::kBool);
+    for (int64_t b = 0; b < c.batch; ++b) {
+      const auto real = std::max<int64_t>(1, c.dancers - b);
+      if (real < c.dancers) in.present[b].narrow(0, real, c.dancers - real).fill_(false);
+    }
+  }
+  return in;
+}
+
+// softmax over keys (c', t') with t' <= t and c' real of q.k + B[t - t'], straight from Eq. 3.
+torch::Tensor brute_force(const Inputs& in, int64_t frames) {
+  const auto q = in.q.detach(), k = in.k.detach(), v = in.v.detach(), bias = in.lag_bias.detach();
+  const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2);
+  auto out = torch::zeros_like(q, torch::kDouble);
+  for (int64_t b = 0; b < batch; ++b) {
+    for (int64_t h = 0; h < heads; ++h) {
+      for (int64_t i = 0; i < tokens; ++i) {
+        const int64_t t = i % frames;
+        auto scores = torch::full({tokens}, -std::numeric_limits<double>::infinity(), torch::kDouble);
+        for (int64_t j = 0; j < tokens; ++j) {
+          const int64_t key_dancer = j / frames, key_frame = j % frames;
+          const bool real = !in.present.defined() || in.present[b][key_dancer].item<bool>();
+          if (key_frame > t || !real) continue;
+          scores[j] = (q[b][h][i].to(torch::kDouble) * k[b][h][j].to(torch::kDouble)).sum() +
+                      bias[h][t - key_frame].item<double>();
+        }
+        out[b][h][i] = torch::matmul(torch::softmax(scores, 0), v[b][h].to(torch::kDouble));
+      }
+    }
+  }
+  return out.to(torch::kFloat);
+}
+
+double max_difference(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
+
+std::string name(const Case& c) {
+  return "B" + std::to_string(c.batch) + " heads " + std::to_string(c.heads) + " C" + std::to_string(c.dancers) +
+         " T" + std::to_string(c.frames) + " d" + std::to_string(c.dim);
+}
+
+// Head widths 8 (the paper's), 3 and 20, and lengths around the kernel's 16-lane blocks.
+const Case kCases[] = {{1, 2, 1, 1, 8, 4}, {2, 3, 2, 7, 3, 9}, {2, 2, 3, 17, 20, 20}, {3, 8, 5, 33, 8, 40}};
+
+TEST(CausalTrajectoryAttention, MatchesTheFormulaTermByTerm) {
+  for (const auto& c : kCases) {
+    for (bool padding : {false, true}) {
+      const auto in = random_inputs(c, padding, 1);
+      torch::NoGradGuard no_grad;
+      const auto fused = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+      EXPECT_LT(max_difference(fused, brute_force(in, c.frames)), 2e-5) << name(c) << (padding ? " padded" : "");
+    }
+  }
+}
+
+TEST(CausalTrajectoryAttention, GradientsMatchTheLibtorchReference) {
+  for (const auto& c : kCases) {
+    for (bool padding : {false, true}) {
+      const auto in = random_inputs(c, padding, 2);
+      const auto d_out = torch::randn({c.batch, c.heads, c.dancers * c.frames, c.dim});
+      const std::vector<torch::Tensor> wrt = {in.q, in.k, in.v, in.lag_bias};
+      const auto fused = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+      const auto reference =
+          causal_trajectory_attention_reference(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+      EXPECT_LT(max_difference(fused, reference), 2e-5) << name(c);
+      const auto fused_grads = torch::autograd::grad({fused}, wrt, {d_out});
+      const auto reference_grads = torch::autograd::grad({reference}, wrt, {d_out});
+      const char* names[] = {"dq", "dk", "dv", "dB"};
+      for (size_t g = 0; g < wrt.size(); ++g) {
+        const double scale = 1.0 + reference_grads[g].abs().max().item<double>();
+        EXPECT_LT(max_difference(fused_grads[g], reference_grads[g]) / scale, 2e-5)
+            << name(c) << (padding ? " padded " : " ") << names[g];
+      }
+    }
+  }
+}
+
+// Lags beyond the call's length have no gradient, and padding dancers' keys and values none.
+TEST(CausalTrajectoryAttention, UnusedLagsAndPaddingKeysGetNoGradient) {
+  const Case c{2, 2, 3, 6, 8, 10};
+  const auto in = random_inputs(c, true, 3);
+  const auto out = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+  const auto grads = torch::autograd::grad({out.sum()}, {in.k, in.v, in.lag_bias});
+  EXPECT_EQ(grads[2].narrow(1, c.frames, c.window - c.frames).abs().max().item<float>(), 0.0f);
+  // Sample 1 keeps dancers 0 and 1: dancer 2's tokens are 12..17.
+  EXPECT_EQ(grads[0][1].narrow(1, 2 * c.frames, c.frames).abs().max().item<float>(), 0.0f);
+  EXPECT_EQ(grads[1][1].narrow(1, 2 * c.frames, c.frames).abs().max().item<float>(), 0.0f);
+  EXPECT_GT(grads[1][0].narrow(1, 2 * c.frames, c.frames).abs().max().item<float>(), 0.0f);
+}
+
+// Scores far apart (one weight ~1, the rest underflow) stay finite and pick the largest key.
+TEST(CausalTrajectoryAttention, ExtremeScoresStayFinite) {
+  const Case c{1, 1, 2, 4, 8, 4};
+  auto in = random_inputs(c, false, 4);
+  torch::NoGradGuard no_grad;
+  in.q.mul_(100.0);
+  const auto fused = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+  EXPECT_TRUE(torch::isfinite(fused).all().item<bool>());
+  EXPECT_LT(max_difference(fused, brute_force(in, c.frames)), 1e-3);
+}
+
+}  // namespace
+}  // namespace troupe::dbn
