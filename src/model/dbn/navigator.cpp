@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/causal_attention.h"
+#include "model/dbn/temporal_lstm.h"
 
 namespace troupe::dbn {
 namespace nn = torch::nn;
@@ -77,7 +78,7 @@ torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, 
                                              const torch::Tensor& present) {
   const auto batch = trajectories.size(0), dancers = trajectories.size(1), frames = trajectories.size(2);
   // P: each dancer's own path through time, (B*C, T, 2) -> (B*C, T, H); batch_first output is not contiguous.
-  const auto paths = std::get<0>(lstm_->forward(trajectories.reshape({batch * dancers, frames, 2})));
+  const auto paths = run_temporal_lstm(lstm_, trajectories.reshape({batch * dancers, frames, 2}));
   const auto hidden = paths.size(-1);
   const auto identity = identity_->weight.narrow(0, 0, dancers).view({1, dancers, 1, hidden});
   const auto temporal = sinusoidal_encoding(frames, hidden, paths.options()).view({1, 1, frames, hidden});

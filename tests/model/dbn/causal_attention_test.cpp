@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "model/dbn/causal_attention.h"
 
@@ -39,24 +42,41 @@ Inputs random_inputs(const Case& c, bool with_padding, uint64_t seed) {
   return in;
 }
 
-// softmax over keys (c', t') with t' <= t and c' real of q.k + B[t - t'], straight from Eq. 3.
+// softmax over keys (c', t') with t' <= t and c' real of q.k + B[t - t'], straight from Eq. 3,
+// in double precision.
 torch::Tensor brute_force(const Inputs& in, int64_t frames) {
-  const auto q = in.q.detach(), k = in.k.detach(), v = in.v.detach(), bias = in.lag_bias.detach();
-  const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2);
-  auto out = torch::zeros_like(q, torch::kDouble);
+  const auto q = in.q.detach().to(torch::kDouble), k = in.k.detach().to(torch::kDouble),
+             v = in.v.detach().to(torch::kDouble), bias = in.lag_bias.detach().to(torch::kDouble);
+  const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), dim = q.size(3);
+  const auto qa = q.accessor<double, 4>(), ka = k.accessor<double, 4>(), va = v.accessor<double, 4>();
+  const auto ba = bias.accessor<double, 2>();
+  const auto present = in.present.defined() ? in.present : torch::ones({batch, tokens / frames}, torch::kBool);
+  const auto pa = present.accessor<bool, 2>();
+  auto out = torch::zeros_like(q);
+  auto oa = out.accessor<double, 4>();
   for (int64_t b = 0; b < batch; ++b) {
     for (int64_t h = 0; h < heads; ++h) {
       for (int64_t i = 0; i < tokens; ++i) {
         const int64_t t = i % frames;
-        auto scores = torch::full({tokens}, -std::numeric_limits<double>::infinity(), torch::kDouble);
-        for (int64_t j = 0; j < tokens; ++j) {
-          const int64_t key_dancer = j / frames, key_frame = j % frames;
-          const bool real = !in.present.defined() || in.present[b][key_dancer].item<bool>();
-          if (key_frame > t || !real) continue;
-          scores[j] = (q[b][h][i].to(torch::kDouble) * k[b][h][j].to(torch::kDouble)).sum() +
-                      bias[h][t - key_frame].item<double>();
+        std::vector<double> weight(static_cast<size_t>(tokens), 0.0);
+        double max = -std::numeric_limits<double>::infinity(), total = 0.0;
+        for (int64_t pass = 0; pass < 2; ++pass) {
+          for (int64_t j = 0; j < tokens; ++j) {
+            const int64_t key_dancer = j / frames, key_frame = j % frames;
+            if (key_frame > t || !pa[b][key_dancer]) continue;
+            double score = ba[h][t - key_frame];
+            for (int64_t c = 0; c < dim; ++c) score += qa[b][h][i][c] * ka[b][h][j][c];
+            if (pass == 0) {
+              max = std::max(max, score);
+            } else {
+              weight[static_cast<size_t>(j)] = std::exp(score - max);
+              total += weight[static_cast<size_t>(j)];
+            }
+          }
         }
-        out[b][h][i] = torch::matmul(torch::softmax(scores, 0), v[b][h].to(torch::kDouble));
+        for (int64_t j = 0; j < tokens; ++j) {
+          for (int64_t c = 0; c < dim; ++c) oa[b][h][i][c] += weight[static_cast<size_t>(j)] / total * va[b][h][j][c];
+        }
       }
     }
   }

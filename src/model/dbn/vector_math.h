@@ -1,0 +1,104 @@
+#pragma once
+// Small float loops for the DBN's torch-free kernels (causal_attention_kernel.cpp,
+// lstm_kernel.cpp). Written so that GCC vectorises them: explicit partial sums instead of
+// reassociation, and an exp of plain arithmetic instead of libm calls. Include only from
+// sources built with -fno-trapping-math (see CMakeLists.txt); without it GCC keeps the clamps
+// as branches and the loops around them stay scalar.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace troupe::dbn::kernel {
+
+// The entry points are cloned for AVX2 + FMA (chosen at load time by CPU features) and for the
+// baseline instruction set.
+#if defined(__x86_64__)
+#define TROUPE_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define TROUPE_VECTOR_CLONES
+#endif
+// Helpers are inlined into each clone so that they are compiled for its instruction set.
+#define TROUPE_INLINE [[gnu::always_inline]] inline
+
+// Independent partial sums let the compiler keep several vector accumulators without
+// reassociating floating-point additions on its own.
+constexpr int64_t kLanes = 16;
+
+TROUPE_INLINE float max_of(const float* x, int64_t n) {
+  float lanes[kLanes];
+  std::fill(lanes, lanes + kLanes, -std::numeric_limits<float>::infinity());
+  int64_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (int64_t b = 0; b < kLanes; ++b) lanes[b] = std::max(lanes[b], x[i + b]);
+  }
+  for (; i < n; ++i) lanes[0] = std::max(lanes[0], x[i]);
+  return *std::max_element(lanes, lanes + kLanes);
+}
+
+TROUPE_INLINE float dot(const float* __restrict x, const float* __restrict y, int64_t n) {
+  float lanes[kLanes] = {};
+  int64_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (int64_t b = 0; b < kLanes; ++b) lanes[b] += x[i + b] * y[i + b];
+  }
+  for (; i < n; ++i) lanes[0] += x[i] * y[i];
+  float sum = 0.0f;
+  for (float lane : lanes) sum += lane;
+  return sum;
+}
+
+TROUPE_INLINE float sum_of(const float* x, int64_t n) {
+  float lanes[kLanes] = {};
+  int64_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (int64_t b = 0; b < kLanes; ++b) lanes[b] += x[i + b];
+  }
+  for (; i < n; ++i) lanes[0] += x[i];
+  float sum = 0.0f;
+  for (float lane : lanes) sum += lane;
+  return sum;
+}
+
+// y[j] += a * x[j]
+TROUPE_INLINE void axpy(float a, const float* __restrict x, float* __restrict y, int64_t n) {
+  for (int64_t j = 0; j < n; ++j) y[j] += a * x[j];
+}
+
+// e^x for x <= 0, relative error ~1e-7: e^x = 2^n e^r with n = round(x / ln 2), |r| <= ln(2)/2,
+// e^r by its Taylor series to r^7 (truncation < 6e-9). Plain arithmetic, so loops over it
+// vectorise (libm's expf is one call per score). Below -87, 2^n would leave the normal range;
+// e^-87 = 1.6e-38 is zero to a softmax whose largest weight is 1.
+TROUPE_INLINE float exp_nonpositive(float x) {
+  x = std::max(x, -87.0f);
+  constexpr float kRound = 12582912.0f;  // 1.5 * 2^23: adding and subtracting it rounds to nearest
+  const float n = (x * 1.44269504088896341f + kRound) - kRound;
+  const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;  // ln 2 in two parts (Cody-Waite)
+  float p = 1.0f / 5040.0f;
+  p = p * r + 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
+  float two_to_n;
+  std::memcpy(&two_to_n, &bits, sizeof two_to_n);
+  return p * two_to_n;
+}
+
+// The logistic function, 1 / (1 + e^-x), through e^-|x| so that exp never overflows.
+TROUPE_INLINE float sigmoid(float x) {
+  const float e = exp_nonpositive(-std::abs(x));
+  return (x >= 0.0f ? 1.0f : e) / (1.0f + e);
+}
+
+// tanh x = sign(x) (1 - e^-2|x|) / (1 + e^-2|x|).
+TROUPE_INLINE float tanh(float x) {
+  const float e = exp_nonpositive(-2.0f * std::abs(x));
+  return std::copysign((1.0f - e) / (1.0f + e), x);
+}
+
+}  // namespace troupe::dbn::kernel
