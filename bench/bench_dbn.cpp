@@ -43,7 +43,9 @@ void BM_DbnForward(benchmark::State& state) {
 }
 BENCHMARK(BM_DbnForward)->Arg(2)->Arg(5)->Unit(benchmark::kMillisecond);
 
-// Forward, loss, backward and AdamW step on a batch of 128 windows.
+// Forward, loss, backward and AdamW step on a batch of 128 windows, after one untimed step:
+// training runs thousands of steps, and the first one also pays for first-touch allocations
+// and the optimizer's state (about 1.4 s of extra time at C = 2).
 void BM_DbnTrainStep(benchmark::State& state) {
   auto model = bench_model();
   const auto& c = model->config();
@@ -52,13 +54,15 @@ void BM_DbnTrainStep(benchmark::State& state) {
                         torch::randn({128, c.window + c.step, c.music_dim}),
                         torch::rand({128, dancers, c.window, 2}) * 2 - 1};
   auto optimizer = make_optimizer(model);
-  for (auto _ : state) {
+  const auto train_step = [&] {
     optimizer.zero_grad();
     auto loss = dbn_loss(model, batch);
     loss.total.backward();
     optimizer.step();
-    benchmark::DoNotOptimize(loss.total.item<float>());
-  }
+    return loss.total.item<float>();
+  };
+  train_step();
+  for (auto _ : state) benchmark::DoNotOptimize(train_step());
 }
 BENCHMARK(BM_DbnTrainStep)->Arg(2)->Arg(5)->Unit(benchmark::kMillisecond)->Iterations(3);
 

@@ -91,7 +91,8 @@ std::string official_size_cache() {
 }
 
 // One step of `troupe train motion` at the paper config, batch 4: the trainer's own step
-// (forward, all four losses, backward, Adan, EMA update).
+// (forward, all four losses, backward, Adan, EMA update), after one untimed step that also pays
+// for first-touch allocations and the optimizer's state.
 void BM_TrainStepPaper(benchmark::State& state) {
   torch::manual_seed(0);
   const auto cache = data::DatasetCache::open(official_size_cache());
@@ -100,6 +101,7 @@ void BM_TrainStepPaper(benchmark::State& state) {
   train::MotionTrainer trainer(cache, official_size("paper"), options);
   std::mt19937_64 rng(0);
   int64_t step = 0;
+  trainer.train_step(step++, rng);
   for (auto _ : state) benchmark::DoNotOptimize(trainer.train_step(step++, rng));
 }
 BENCHMARK(BM_TrainStepPaper)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);

@@ -40,7 +40,7 @@ TrajectoryAttentionImpl::TrajectoryAttentionImpl(const DbnConfig& c) : heads_(c.
   norm_mlp_ = register_module("norm_mlp", nn::LayerNorm(nn::LayerNormOptions({h})));
   mlp_ = register_module("mlp",
                          nn::Sequential(nn::Linear(h, c.mlp_ratio * h), nn::GELU(), nn::Linear(c.mlp_ratio * h, h)));
-  dropout_ = register_module("dropout", nn::Dropout(c.dropout));
+  dropout_ = register_module("dropout", model::Dropout(c.dropout));
 }
 
 torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x) const {

@@ -12,6 +12,8 @@
 // T predictions at once and autoregressive generation sees exactly what training saw.
 #include <torch/torch.h>
 
+#include "model/common/dropout.h"
+
 #include "model/dbn/config.h"
 
 namespace troupe::dbn {
@@ -58,7 +60,7 @@ class TrajectoryAttentionImpl : public torch::nn::Module {
   torch::nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr}, out_{nullptr};
   torch::Tensor lag_bias_;  // B of Eq. 3: (heads, W), entry [h, k] is added at lag k
   torch::nn::Sequential mlp_{nullptr};
-  torch::nn::Dropout dropout_{nullptr};
+  model::Dropout dropout_{nullptr};
 };
 TORCH_MODULE(TrajectoryAttention);
 

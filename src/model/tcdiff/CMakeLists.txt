@@ -2,6 +2,6 @@
 add_library(troupe_tcdiff STATIC
   config.cpp layers.cpp fusion_projection.cpp footwork_adaptor.cpp music_encoder.cpp
   multi_dancer_transformer.cpp denoiser.cpp flops.cpp checkpoint.cpp)
-target_link_libraries(troupe_tcdiff PUBLIC troupe_motion troupe_train)
+target_link_libraries(troupe_tcdiff PUBLIC troupe_model_common troupe_motion troupe_train)
 troupe_use_torch(troupe_tcdiff)
 troupe_warnings(troupe_tcdiff)

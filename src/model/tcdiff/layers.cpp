@@ -34,7 +34,7 @@ MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim, int64_t heads, doubl
   to_k_ = register_module("to_k", nn::Linear(dim, dim));
   to_v_ = register_module("to_v", nn::Linear(dim, dim));
   to_out_ = register_module("to_out", nn::Linear(dim, dim));
-  attention_dropout_ = register_module("attention_dropout", nn::Dropout(dropout));
+  attention_dropout_ = register_module("attention_dropout", model::Dropout(dropout));
 }
 
 torch::Tensor MultiHeadAttentionImpl::split_heads(const torch::Tensor& x) const {
@@ -76,7 +76,7 @@ torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& tim
 }
 
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
-  net_ = register_module("net", nn::Sequential(nn::Linear(dim, hidden), nn::GELU(), nn::Dropout(dropout),
+  net_ = register_module("net", nn::Sequential(nn::Linear(dim, hidden), nn::GELU(), model::Dropout(dropout),
                                                nn::Linear(hidden, dim)));
 }
 
@@ -95,7 +95,7 @@ EncoderLayerImpl::EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
   norm2_ = register_module("norm2", LayerNormFp32(nn::LayerNormOptions({dim})));
   attention_ = register_module("attention", MultiHeadAttention(dim, heads, dropout));
   feed_forward_ = register_module("feed_forward", FeedForward(dim, ff_dim, dropout));
-  dropout_ = register_module("dropout", nn::Dropout(dropout));
+  dropout_ = register_module("dropout", model::Dropout(dropout));
 }
 
 torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const Rotary& rotary) {
@@ -114,7 +114,7 @@ DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
   film_self_ = register_module("film_self", Film(dim));
   film_cross_ = register_module("film_cross", Film(dim));
   film_ff_ = register_module("film_ff", Film(dim));
-  dropout_ = register_module("dropout", nn::Dropout(dropout));
+  dropout_ = register_module("dropout", model::Dropout(dropout));
 }
 
 torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,

@@ -3,6 +3,8 @@
 // FiLM conditioning, the diffusion-time embedding and the pre-LN blocks built from them.
 #include <torch/torch.h>
 
+#include "model/common/dropout.h"
+
 namespace troupe::tcdiff {
 
 // Rotary position embedding (RoPE) tables for one sequence: cos/sin of position x frequency,
@@ -28,7 +30,7 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, L, d) -> (B, h, L, d/h)
   int64_t heads_;
   torch::nn::Linear to_q_{nullptr}, to_k_{nullptr}, to_v_{nullptr}, to_out_{nullptr};
-  torch::nn::Dropout attention_dropout_{nullptr};
+  model::Dropout attention_dropout_{nullptr};
 };
 TORCH_MODULE(MultiHeadAttention);
 
@@ -82,7 +84,7 @@ class EncoderLayerImpl : public torch::nn::Module {
   LayerNormFp32 norm1_{nullptr}, norm2_{nullptr};
   MultiHeadAttention attention_{nullptr};
   FeedForward feed_forward_{nullptr};
-  torch::nn::Dropout dropout_{nullptr};
+  model::Dropout dropout_{nullptr};
 };
 TORCH_MODULE(EncoderLayer);
 
@@ -101,7 +103,7 @@ class DecoderBlockImpl : public torch::nn::Module {
   MultiHeadAttention self_attention_{nullptr}, cross_attention_{nullptr};
   FeedForward feed_forward_{nullptr};
   Film film_self_{nullptr}, film_cross_{nullptr}, film_ff_{nullptr};
-  torch::nn::Dropout dropout_{nullptr};
+  model::Dropout dropout_{nullptr};
 };
 TORCH_MODULE(DecoderBlock);
 

@@ -1,0 +1,28 @@
+#pragma once
+// Dropout with a counter-based mask: element i is kept unless hash(seed, i) falls below
+// p * 2^32, so a mask costs a few integer operations per element and vectorises, where
+// libtorch 1.13's CPU bernoulli_ draws every element from a serial generator (55 ms for the
+// 9 M attention weights of one paper-size TCDiff layer at batch 1, one thread; this mask: ~2 ms).
+// The seed is drawn from libtorch's default generator, so torch::manual_seed still fixes every
+// mask, whatever the thread count. A drop-in for torch::nn::Dropout (no parameters, so
+// checkpoints are unchanged): identity in eval mode, x * mask / (1 - p) in training.
+#include <torch/torch.h>
+
+namespace troupe::model {
+
+class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
+ public:
+  explicit DropoutImpl(double p = 0.5);
+  void reset() override {}
+  torch::Tensor forward(const torch::Tensor& x);
+  double p() const { return p_; }
+
+ private:
+  double p_;
+};
+TORCH_MODULE(Dropout);
+
+// The mask itself: (shape of x) with 0 where dropped and 1 / (1 - p) where kept. 0 <= p < 1.
+torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed);
+
+}  // namespace troupe::model
