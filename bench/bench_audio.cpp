@@ -47,20 +47,25 @@ const Audio& song() {
   return audio;
 }
 
+// Each benchmark fetches song() before its timed loop: the first call synthesises the song
+// (~1.8 s), which would otherwise count in the first iteration.
 void BM_Edge35WholeSong(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(edge35_features(song()));
+  const Audio& audio = song();
+  for (auto _ : state) benchmark::DoNotOptimize(edge35_features(audio));
 }
 BENCHMARK(BM_Edge35WholeSong)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_Bailando438WholeSong(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(bailando438_features(song()));
+  const Audio& audio = song();
+  for (auto _ : state) benchmark::DoNotOptimize(bailando438_features(audio));
 }
 BENCHMARK(BM_Bailando438WholeSong)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The parts that dominate, for docs/audio.md's breakdown.
 void BM_ResampleKaiserBest(benchmark::State& state) {
   const int rate = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(resample(song().samples, song().sample_rate, rate, kKaiserBest));
+  const Audio& audio = song();
+  for (auto _ : state) benchmark::DoNotOptimize(resample(audio.samples, audio.sample_rate, rate, kKaiserBest));
 }
 BENCHMARK(BM_ResampleKaiserBest)->Arg(kEdgeRate)->Arg(kTempoFallbackRate)->Arg(kBailandoRate)->Unit(benchmark::kMillisecond)->Iterations(3);
 

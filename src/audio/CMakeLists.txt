@@ -9,3 +9,6 @@ add_library(troupe_audio STATIC
   onset.cpp resample.cpp slice.cpp stft.cpp tempogram.cpp tuning.cpp wav_write.cpp window.cpp)
 target_link_libraries(troupe_audio PUBLIC troupe_core PRIVATE PkgConfig::SNDFILE PkgConfig::FFTW3)
 troupe_warnings(troupe_audio)
+# Nothing here reads errno; without it sqrt() compiles to the instruction and loops over
+# magnitudes vectorise. Results are unchanged (sqrt is correctly rounded either way).
+target_compile_options(troupe_audio PRIVATE -fno-math-errno)

@@ -83,6 +83,12 @@ Matrix cens_from_chroma(const Matrix& chroma) {
   return cens;
 }
 
-Matrix chroma_cens(const std::vector<float>& y, double sr) { return cens_from_chroma(raw_chroma(y, sr)); }
+Matrix chroma_cens(const std::vector<float>& y, double sr) {
+  return chroma_cens(y, sr, estimate_tuning(y, sr, kCqtBinsPerOctave));
+}
+
+Matrix chroma_cens(const std::vector<float>& y, double sr, double tuning) {
+  return cens_from_chroma(fold_to_chroma(cqt_magnitude(y, sr, tuning)));
+}
 
 }  // namespace troupe::audio

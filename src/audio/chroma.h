@@ -22,5 +22,7 @@ Matrix cens_from_chroma(const Matrix& chroma);
 
 // chroma_cens(y, sr): tuning estimated on y, then the steps above.
 Matrix chroma_cens(const std::vector<float>& y, double sr);
+// The same with y's tuning (estimate_tuning(y, sr, kCqtBinsPerOctave)) already known.
+Matrix chroma_cens(const std::vector<float>& y, double sr, double tuning);
 
 }  // namespace troupe::audio

@@ -107,6 +107,18 @@ OctaveBasis octave_basis(const std::vector<double>& hz, double sr, double q, dou
   return basis;
 }
 
+// Σ weights[i]·column[bins[i]] in complex64, each product written out as GCC expands a complex
+// multiply, (ac - bd) + (ad + bc)i, minus its NaN fallback (a finite spectrum never needs it).
+Complex64 sparse_dot(const SparseFilter& f, const Complex64* column) {
+  float re = 0.0f, im = 0.0f;
+  for (size_t i = 0; i < f.bins.size(); ++i) {
+    const Complex64 w = f.weights[i], c = column[f.bins[i]];
+    re += w.real() * c.real() - w.imag() * c.imag();
+    im += w.real() * c.imag() + w.imag() * c.real();
+  }
+  return {re, im};
+}
+
 // Filter responses of one octave: bins × frames, from a rectangular-window STFT.
 std::vector<std::vector<Complex64>> octave_response(const std::vector<float>& y, const OctaveBasis& basis, size_t hop) {
   std::vector<std::vector<Complex64>> response(basis.filters.size(),
@@ -114,9 +126,7 @@ std::vector<std::vector<Complex64>> octave_response(const std::vector<float>& y,
   for_each_stft_frame(y, basis.n_fft, hop, StftWindow::kRectangular, [&](size_t t, const Complex64* column) {
     for (size_t b = 0; b < basis.filters.size(); ++b) {
       const SparseFilter& f = basis.filters[b];
-      Complex64 sum(0.0f, 0.0f);
-      for (size_t i = 0; i < f.bins.size(); ++i) sum += f.weights[i] * column[f.bins[i]];
-      response[b][t] = sum;
+      response[b][t] = sparse_dot(f, column);
     }
   });
   return response;
@@ -151,26 +161,27 @@ Matrix cqt_magnitude(const std::vector<float>& y, double sr, double tuning) {
   const double q = 1.0 / bandwidth_alpha();
   check_supported_rate(sr, hz.back(), q);
 
-  std::vector<std::vector<std::vector<Complex64>>> octaves;  // top octave first
-  std::vector<float> signal = y;
-  size_t frames = SIZE_MAX;
-  for (int o = 0; o < kCqtOctaves; ++o) {
-    if (o > 0) signal = halve(signal);
+  // Each halving rounds the length up and halves the hop, so no octave has fewer frames than
+  // the top one, the count librosa trims the octaves to.
+  Matrix magnitude(n_bins, centred_frame_count(y.size(), kHopLength));
+  std::vector<float> halved;
+  const std::vector<float>* signal = &y;
+  for (int o = 0; o < kCqtOctaves; ++o) {  // top octave first
+    if (o > 0) {
+      halved = halve(*signal);
+      signal = &halved;
+    }
     const double gain = std::sqrt(std::pow(2.0, o));
     const double octave_sr = sr / std::pow(2.0, o);
-    const std::vector<double> octave_hz(hz.end() - (o + 1) * kCqtBinsPerOctave, hz.end() - o * kCqtBinsPerOctave);
-    const OctaveBasis basis = octave_basis(octave_hz, octave_sr, q, gain);
-    octaves.push_back(octave_response(signal, basis, kHopLength >> o));
-    frames = std::min(frames, octaves.back().front().size());
-  }
-
-  Matrix magnitude(n_bins, frames);
-  for (int o = 0; o < kCqtOctaves; ++o) {
+    const size_t first_bin = n_bins - (o + 1) * kCqtBinsPerOctave;
+    const std::vector<double> octave_hz(hz.begin() + first_bin, hz.begin() + first_bin + kCqtBinsPerOctave);
+    const std::vector<std::vector<Complex64>> response =
+        octave_response(*signal, octave_basis(octave_hz, octave_sr, q, gain), kHopLength >> o);
     for (int b = 0; b < kCqtBinsPerOctave; ++b) {
-      const size_t bin = n_bins - (o + 1) * kCqtBinsPerOctave + b;
       // Undo the L1 normalisation's dependence on filter length, as librosa's scale=True does.
-      const auto norm = static_cast<float>(std::sqrt(filter_length(q, sr, hz[bin])));
-      for (size_t t = 0; t < frames; ++t) magnitude(bin, t) = std::abs(octaves[o][b][t] / norm);
+      const auto norm = static_cast<float>(std::sqrt(filter_length(q, sr, octave_hz[b])));
+      double* row = magnitude.row(first_bin + b);
+      for (size_t t = 0; t < magnitude.cols; ++t) row[t] = complex64_abs(response[b][t] / norm);
     }
   }
   return magnitude;

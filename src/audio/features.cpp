@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "audio/chroma.h"
+#include "audio/cqt.h"
 #include "audio/hpss.h"
 #include "audio/mel.h"
 #include "audio/mfcc.h"
@@ -11,6 +12,7 @@
 #include "audio/resample.h"
 #include "audio/slice.h"
 #include "audio/tempogram.h"
+#include "audio/tuning.h"
 #include "core/error.h"
 
 namespace troupe::audio {
@@ -46,10 +48,21 @@ struct EdgeRhythm {
   std::vector<double> env;
 };
 
-EdgeRhythm edge_rhythm(const Audio& slice) {
+static_assert(kTuningFftSize == kMelFftSize && kTuningHop == kHop, "piptrack and the mel spectrogram share one STFT");
+
+// The 15360-Hz signal, its log-mel spectrogram and onset envelope. `pitches`, when given, sees
+// every frame of the mel spectrogram's STFT: librosa's piptrack (chroma_cens's tuning estimate)
+// transforms the same signal with the same parameters, so edge35 computes that STFT once.
+EdgeRhythm edge_rhythm(const Audio& slice, PitchTracker* pitches) {
   EdgeRhythm r;
   r.y = load_at(slice, kEdgeRate);
-  r.log_mel = log_mel_spectrogram(r.y, kEdgeRate, DbReference::kUnit);
+  const Matrix bank = mel_filterbank(kEdgeRate, kMelFftSize, kMelBands);
+  MelProjector mel(bank, centred_frame_count(r.y.size(), kHop));
+  for_each_stft_frame(r.y, kMelFftSize, kHop, StftWindow::kHann, [&](size_t t, const Complex64* frame) {
+    mel.add(t, frame);
+    if (pitches) pitches->add(frame);
+  });
+  r.log_mel = power_to_db(mel.take(), DbReference::kUnit);
   r.env = onset_strength(r.log_mel, BandAggregate::kMean);
   return r;
 }
@@ -90,17 +103,21 @@ double fallback_start_bpm(const Audio& slice) {
 }
 
 BeatTrack edge_beats(const Audio& slice, std::optional<double> start_bpm) {
-  const EdgeRhythm r = edge_rhythm(slice);
+  const EdgeRhythm r = edge_rhythm(slice, nullptr);
   return track_beats(r.env, kEdgeRate, kHop, start_bpm ? *start_bpm : fallback_start_bpm(slice));
 }
 
 Matrix edge35_features(const Audio& slice, std::optional<double> start_bpm) {
-  const EdgeRhythm r = edge_rhythm(slice);
+  // The fallback first: its 22050-Hz buffers are freed before the 15360-Hz ones exist, which
+  // keeps the peak memory (and the first call's page faults) lower.
+  const double bpm = start_bpm ? *start_bpm : fallback_start_bpm(slice);
+  PitchTracker pitches(kEdgeRate);
+  const EdgeRhythm r = edge_rhythm(slice, &pitches);
   const size_t frames = r.env.size();
   const Matrix cepstra = mfcc(r.log_mel, kMfccCount);
-  const Matrix cens = chroma_cens(r.y, kEdgeRate);
+  const Matrix cens = chroma_cens(r.y, kEdgeRate, pitches.tuning(kCqtBinsPerOctave));
   const std::vector<size_t> peaks = onset_detect(r.env, kEdgeRate, kHop);
-  const BeatTrack beats = track_beats(r.env, kEdgeRate, kHop, start_bpm ? *start_bpm : fallback_start_bpm(slice));
+  const BeatTrack beats = track_beats(r.env, kEdgeRate, kHop, bpm);
 
   Matrix out(frames, kEdgeDims);
   put_column(out, 0, r.env);

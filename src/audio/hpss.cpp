@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "audio/mel.h"
 #include "audio/stft.h"
@@ -86,15 +87,27 @@ std::vector<float> median_along_time(const std::vector<float>& m, size_t frames,
   return out;
 }
 
+// |D| median-filtered along time (harmonic) and across bins (percussive). |D| itself is freed
+// on return, before the inverse transforms allocate: a lower peak means fewer page faults.
+struct MedianMagnitudes {
+  std::vector<float> harmonic, percussive;
+};
+
+MedianMagnitudes median_magnitudes(const Spectrum& d) {
+  std::vector<float> mag(d.data.size()), percussive(d.data.size());
+  for (size_t i = 0; i < mag.size(); ++i) mag[i] = complex64_abs(d.data[i]);
+  for (size_t t = 0; t < d.frames; ++t) median_filter_reflect(&mag[t * d.bins], &percussive[t * d.bins], d.bins, kKernel);
+  return {median_along_time(mag, d.frames, d.bins), std::move(percussive)};
+}
+
 }  // namespace
 
 HarmonicPercussive hpss(const std::vector<float>& y) {
   const Spectrum d = stft(y, kMelFftSize, kHop, StftWindow::kHann);
   const size_t frames = d.frames, bins = d.bins;
-  std::vector<float> mag(frames * bins), percussive(frames * bins);
-  for (size_t i = 0; i < mag.size(); ++i) mag[i] = std::abs(d.data[i]);
-  for (size_t t = 0; t < frames; ++t) median_filter_reflect(&mag[t * bins], &percussive[t * bins], bins, kKernel);
-  const std::vector<float> harmonic = median_along_time(mag, frames, bins);
+  const MedianMagnitudes medians = median_magnitudes(d);
+  const std::vector<float>& harmonic = medians.harmonic;
+  const std::vector<float>& percussive = medians.percussive;
 
   // Each part is D·mask; it is formed frame by frame inside the inverse transform.
   auto masked = [&](const std::vector<float>& own, const std::vector<float>& other) {

@@ -47,38 +47,41 @@ Matrix mel_filterbank(double sr, size_t n_fft, size_t n_mels) {
   return bank;
 }
 
-Matrix mel_power(const std::vector<float>& y, const Matrix& bank) {
-  // Each triangle covers a few bins; summing only those keeps this at ~2 MAC per bin.
-  std::vector<size_t> first(bank.rows, 0), last(bank.rows, 0);
+// Each triangle covers a few bins; summing only those keeps this at ~2 MAC per bin.
+MelProjector::MelProjector(const Matrix& bank, size_t frames)
+    : bank_(bank), first_(bank.rows, 0), last_(bank.rows, 0), power_(bank.cols), mel_(bank.rows, frames) {
   for (size_t m = 0; m < bank.rows; ++m) {
     const double* weights = bank.row(m);
-    while (first[m] < bank.cols && weights[first[m]] == 0.0) ++first[m];
-    last[m] = bank.cols;
-    while (last[m] > first[m] && weights[last[m] - 1] == 0.0) --last[m];
+    while (first_[m] < bank.cols && weights[first_[m]] == 0.0) ++first_[m];
+    last_[m] = bank.cols;
+    while (last_[m] > first_[m] && weights[last_[m] - 1] == 0.0) --last_[m];
   }
-  Matrix mel(bank.rows, centred_frame_count(y.size(), kHop));
-  std::vector<double> power(bank.cols);
-  for_each_stft_frame(y, kMelFftSize, kHop, StftWindow::kHann, [&](size_t t, const Complex64* frame) {
-    for (size_t k = 0; k < bank.cols; ++k) power[k] = std::norm(std::complex<double>(frame[k]));
-    for (size_t m = 0; m < bank.rows; ++m) {
-      const double* weights = bank.row(m);
-      double sum = 0.0;
-      for (size_t k = first[m]; k < last[m]; ++k) sum += weights[k] * power[k];
-      mel(m, t) = sum;
-    }
-  });
-  return mel;
 }
 
-Matrix power_to_db(const Matrix& power, DbReference reference) {
+void MelProjector::add(size_t t, const Complex64* frame) {
+  for (size_t k = 0; k < bank_.cols; ++k) power_[k] = std::norm(std::complex<double>(frame[k]));
+  for (size_t m = 0; m < bank_.rows; ++m) {
+    const double* weights = bank_.row(m);
+    double sum = 0.0;
+    for (size_t k = first_[m]; k < last_[m]; ++k) sum += weights[k] * power_[k];
+    mel_(m, t) = sum;
+  }
+}
+
+Matrix mel_power(const std::vector<float>& y, const Matrix& bank) {
+  MelProjector mel(bank, centred_frame_count(y.size(), kHop));
+  for_each_stft_frame(y, kMelFftSize, kHop, StftWindow::kHann, [&](size_t t, const Complex64* frame) { mel.add(t, frame); });
+  return mel.take();
+}
+
+Matrix power_to_db(Matrix power, DbReference reference) {
   double ref = 1.0;
   if (reference == DbReference::kMaximum) ref = *std::max_element(power.data.begin(), power.data.end());
   const double ref_db = 10.0 * std::log10(std::max(kAmin, ref));
-  Matrix db(power.rows, power.cols);
-  for (size_t i = 0; i < power.data.size(); ++i) db.data[i] = 10.0 * std::log10(std::max(kAmin, power.data[i])) - ref_db;
-  const double floor = *std::max_element(db.data.begin(), db.data.end()) - kTopDb;
-  for (double& v : db.data) v = std::max(v, floor);
-  return db;
+  for (double& v : power.data) v = 10.0 * std::log10(std::max(kAmin, v)) - ref_db;
+  const double floor = *std::max_element(power.data.begin(), power.data.end()) - kTopDb;
+  for (double& v : power.data) v = std::max(v, floor);
+  return power;
 }
 
 Matrix log_mel_spectrogram(const std::vector<float>& y, double sr, DbReference reference) {

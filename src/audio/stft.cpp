@@ -10,6 +10,26 @@ namespace troupe::audio {
 
 size_t centred_frame_count(size_t samples, size_t hop) { return 1 + samples / hop; }
 
+namespace {
+
+// Frame samples y[start, start + n_fft) times the window, zero where the frame overhangs y.
+void fill_frame(const std::vector<float>& y, int64_t start, const std::vector<double>& w, double* frame) {
+  const auto n_fft = static_cast<int64_t>(w.size()), length = static_cast<int64_t>(y.size());
+  const int64_t begin = std::clamp<int64_t>(-start, 0, n_fft), end = std::clamp<int64_t>(length - start, begin, n_fft);
+  std::fill(frame, frame + begin, 0.0);
+  for (int64_t i = begin; i < end; ++i) frame[i] = w[i] * y[start + i];
+  std::fill(frame + end, frame + n_fft, 0.0);
+}
+
+// complex128 -> complex64, component by component (std::complex is layout-compatible with T[2]).
+void round_to_complex64(const Complex* from, size_t count, Complex64* to) {
+  const double* parts = reinterpret_cast<const double*>(from);
+  float* rounded = reinterpret_cast<float*>(to);
+  for (size_t i = 0; i < 2 * count; ++i) rounded[i] = static_cast<float>(parts[i]);
+}
+
+}  // namespace
+
 void for_each_stft_frame(const std::vector<float>& y, size_t n_fft, size_t hop, StftWindow window,
                          const std::function<void(size_t, const Complex64*)>& visit) {
   const std::vector<double> w = window == StftWindow::kHann ? hann_periodic(n_fft) : std::vector<double>(n_fft, 1.0);
@@ -17,17 +37,10 @@ void for_each_stft_frame(const std::vector<float>& y, size_t n_fft, size_t hop, 
   std::vector<Complex64> rounded(bins);
   RealFft fft(n_fft);
   const auto half = static_cast<int64_t>(n_fft / 2);
-  const auto length = static_cast<int64_t>(y.size());
   for (size_t t = 0; t < frames; ++t) {
-    const int64_t start = static_cast<int64_t>(t * hop) - half;  // index into y of the frame's first sample
-    double* frame = fft.real_buffer();
-    for (size_t i = 0; i < n_fft; ++i) {
-      const int64_t at = start + static_cast<int64_t>(i);
-      frame[i] = (at >= 0 && at < length) ? w[i] * y[at] : 0.0;
-    }
+    fill_frame(y, static_cast<int64_t>(t * hop) - half, w, fft.real_buffer());
     fft.forward();
-    const Complex* spectrum = fft.spectrum_buffer();
-    for (size_t k = 0; k < bins; ++k) rounded[k] = Complex64(static_cast<float>(spectrum[k].real()), static_cast<float>(spectrum[k].imag()));
+    round_to_complex64(fft.spectrum_buffer(), bins, rounded.data());
     visit(t, rounded.data());
   }
 }

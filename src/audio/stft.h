@@ -2,6 +2,7 @@
 // Short-time Fourier transform as librosa 0.9.2 computes it: centred frames (n_fft/2 zeros of
 // padding on each side, pad_mode "constant"), one-sided spectrum, frame t centred on sample
 // t·hop, hence 1 + floor(N/hop) frames. And the inverse used by HPSS.
+#include <cmath>
 #include <complex>
 #include <cstddef>
 #include <functional>
@@ -19,6 +20,14 @@ struct Spectrum {
   size_t bins = 0;
   std::vector<Complex64> data;
 };
+
+// |z| of a complex64 value as numpy's np.abs takes it: glibc's hypotf, which is the double
+// sqrt(re² + im²) rounded to float (the squares are exact in double). Inline it is several
+// times cheaper than the library call, and bit-identical for finite values.
+inline float complex64_abs(Complex64 z) {
+  const double re = z.real(), im = z.imag();
+  return static_cast<float>(std::sqrt(re * re + im * im));
+}
 
 enum class StftWindow {
   kHann,         // periodic Hann, librosa's default

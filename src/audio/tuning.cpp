@@ -10,44 +10,7 @@ namespace troupe::audio {
 
 namespace {
 
-constexpr size_t kFftSize = 2048;
-constexpr size_t kHop = 512;
 constexpr double kMinHz = 150.0, kMaxHz = 4000.0, kRelativeThreshold = 0.1;
-
-struct Pitch {
-  float hz;
-  float magnitude;
-};
-
-// piptrack. librosa keeps these values in float32, and the histogram below can land near a bin
-// edge, so the arithmetic is float32 here too.
-std::vector<Pitch> track_pitches(const std::vector<float>& y, double sr) {
-  const size_t bins = kFftSize / 2 + 1;
-  const double max_hz = std::min(kMaxHz, sr / 2.0);
-  std::vector<float> mag(bins), masked(bins);
-  std::vector<Pitch> pitches;
-  // (bin + shift)·sr/n_fft is evaluated in double (numpy promotes the int index), then stored as float32.
-  auto hz_of = [sr](size_t k, float shift) {
-    return static_cast<float>((static_cast<double>(k) + shift) * (sr / static_cast<double>(kFftSize)));
-  };
-  for_each_stft_frame(y, kFftSize, kHop, StftWindow::kHann, [&](size_t, const Complex64* frame) {
-    for (size_t k = 0; k < bins; ++k) mag[k] = std::abs(frame[k]);
-    const float threshold = static_cast<float>(kRelativeThreshold) * *std::max_element(mag.begin(), mag.end());
-    for (size_t k = 0; k < bins; ++k) masked[k] = mag[k] > threshold ? mag[k] : 0.0f;
-    for (size_t k = 1; k + 1 < bins; ++k) {
-      const double hz = sr * static_cast<double>(k) / static_cast<double>(kFftSize);
-      if (hz < kMinHz || hz >= max_hz) continue;
-      const bool local_max = masked[k] > masked[k - 1] && masked[k] >= masked[k + 1];
-      if (!local_max) continue;
-      const float avg = 0.5f * (mag[k + 1] - mag[k - 1]);
-      float denom = 2.0f * mag[k] - mag[k + 1] - mag[k - 1];
-      if (std::abs(denom) < std::numeric_limits<float>::min()) denom += 1.0f;
-      const float shift = avg / denom;
-      pitches.push_back({hz_of(k, shift), mag[k] + 0.5f * avg * shift});
-    }
-  });
-  return pitches;
-}
 
 float median(std::vector<float> v) {
   std::sort(v.begin(), v.end());
@@ -79,20 +42,61 @@ double tuning_from_pitches(const std::vector<float>& hz, int bins_per_octave) {
 
 }  // namespace
 
-double estimate_tuning(const std::vector<float>& y, double sr, int bins_per_octave) {
-  const std::vector<Pitch> pitches = track_pitches(y, sr);
+PitchTracker::PitchTracker(double sr) : sr_(sr), mag_(kTuningFftSize / 2 + 1), masked_(kTuningFftSize / 2 + 1) {
+  // The interior bins whose centre frequency sr·k/n_fft lies in [kMinHz, min(kMaxHz, sr/2)).
+  const double max_hz = std::min(kMaxHz, sr / 2.0);
+  first_bin_ = mag_.size();
+  for (size_t k = 1; k + 1 < mag_.size(); ++k) {
+    const double hz = sr * static_cast<double>(k) / static_cast<double>(kTuningFftSize);
+    if (hz >= kMinHz && hz < max_hz) {
+      first_bin_ = std::min(first_bin_, k);
+      end_bin_ = k + 1;
+    }
+  }
+}
+
+// librosa keeps these values in float32, and the histogram can land near a bin edge, so the
+// arithmetic is float32 here too.
+void PitchTracker::add(const Complex64* frame) {
+  const size_t bins = mag_.size();
+  // (bin + shift)·sr/n_fft is evaluated in double (numpy promotes the int index), then stored as float32.
+  auto hz_of = [this](size_t k, float shift) {
+    return static_cast<float>((static_cast<double>(k) + shift) * (sr_ / static_cast<double>(kTuningFftSize)));
+  };
+  for (size_t k = 0; k < bins; ++k) mag_[k] = complex64_abs(frame[k]);
+  const float threshold = static_cast<float>(kRelativeThreshold) * *std::max_element(mag_.begin(), mag_.end());
+  for (size_t k = 0; k < bins; ++k) masked_[k] = mag_[k] > threshold ? mag_[k] : 0.0f;
+  for (size_t k = first_bin_; k < end_bin_; ++k) {
+    const bool local_max = masked_[k] > masked_[k - 1] && masked_[k] >= masked_[k + 1];
+    if (!local_max) continue;
+    const float avg = 0.5f * (mag_[k + 1] - mag_[k - 1]);
+    float denom = 2.0f * mag_[k] - mag_[k + 1] - mag_[k - 1];
+    if (std::abs(denom) < std::numeric_limits<float>::min()) denom += 1.0f;
+    const float shift = avg / denom;
+    pitches_.push_back({hz_of(k, shift), mag_[k] + 0.5f * avg * shift});
+  }
+}
+
+double PitchTracker::tuning(int bins_per_octave) const {
   std::vector<float> magnitudes;
-  for (const Pitch& p : pitches) {
+  for (const Pitch& p : pitches_) {
     if (p.hz > 0.0f) magnitudes.push_back(p.magnitude);
   }
   if (magnitudes.empty()) return 0.0;
   const float threshold = median(magnitudes);
   std::vector<float> selected;
-  for (const Pitch& p : pitches) {
+  for (const Pitch& p : pitches_) {
     if (p.hz > 0.0f && p.magnitude >= threshold) selected.push_back(p.hz);
   }
   if (selected.empty()) return 0.0;
   return tuning_from_pitches(selected, bins_per_octave);
+}
+
+double estimate_tuning(const std::vector<float>& y, double sr, int bins_per_octave) {
+  PitchTracker pitches(sr);
+  for_each_stft_frame(y, kTuningFftSize, kTuningHop, StftWindow::kHann,
+                      [&](size_t, const Complex64* frame) { pitches.add(frame); });
+  return pitches.tuning(bins_per_octave);
 }
 
 }  // namespace troupe::audio

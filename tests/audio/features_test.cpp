@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
+#include "audio/chroma.h"
 #include "audio/features.h"
+#include "audio/mfcc.h"
+#include "audio/resample.h"
 #include "core/error.h"
 #include "golden.h"
 
@@ -55,6 +58,20 @@ TEST(Edge35, SliceFeaturesMatchGolden) {
   for (const std::string& signal : testing::kSignals) {
     const Matrix f = slice_features(golden_wav(signal), FeatureSet::kEdge35);
     expect_columns_near(f, golden_array(signal, "edge_feature35"), edge_tolerance, signal);
+  }
+}
+
+// edge35 feeds one STFT to both the mel spectrogram and piptrack's tuning estimate; its chroma
+// must be exactly that of the stand-alone path, which transforms the signal again.
+TEST(Edge35, SharedStftGivesTheStandAloneChroma) {
+  for (const std::string& signal : testing::kSoundingSignals) {
+    const Audio audio = golden_wav(signal);
+    const Matrix f = edge35_features(audio);
+    const Matrix cens = chroma_cens(resample(audio.samples, audio.sample_rate, kEdgeRate, kKaiserBest), kEdgeRate);
+    ASSERT_EQ(cens.cols, f.rows) << signal;
+    for (size_t c = 0; c < kChromaCount; ++c) {
+      for (size_t t = 0; t < f.rows; ++t) ASSERT_EQ(f(t, 1 + kMfccCount + c), cens(c, t)) << signal << " chroma " << c << " frame " << t;
+    }
   }
 }
 
