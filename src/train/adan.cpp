@@ -1,10 +1,53 @@
 #include "train/adan.h"
 
+#include <ATen/Parallel.h>
+
 #include <cmath>
 
 #include "core/error.h"
 
 namespace troupe::train {
+
+namespace {
+
+// The per-step constants of the update below.
+struct AdanStep {
+  float b1, b2, b3, eps, lr, decay;  // decay = 1 / (1 + weight_decay * lr)
+  float cm, cv, cn;                  // bias corrections of m, v, n
+};
+
+bool fusable(const std::vector<torch::Tensor>& tensors) {
+  for (const auto& t : tensors) {
+    if (!t.device().is_cpu() || t.scalar_type() != torch::kFloat || !t.is_contiguous()) return false;
+  }
+  return true;
+}
+
+// The update of step() in one pass over the elements, for CPU float tensors: libtorch's
+// operations make about twenty passes over each parameter-sized tensor, most with a temporary.
+void fused_update(const AdanStep& k, torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v,
+                  torch::Tensor& n, torch::Tensor& previous_grad) {
+  float *pp = p.data_ptr<float>(), *pm = m.data_ptr<float>(), *pv = v.data_ptr<float>(), *pn = n.data_ptr<float>(),
+        *pprev = previous_grad.data_ptr<float>();
+  const float* pg = g.data_ptr<float>();
+  at::parallel_for(0, p.numel(), 1 << 14, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const float grad = pg[i], d = grad - pprev[i];
+      const float m_i = pm[i] * (1 - k.b1) + k.b1 * grad;
+      const float v_i = pv[i] * (1 - k.b2) + k.b2 * d;
+      const float step = grad + (1 - k.b2) * d;
+      const float n_i = pn[i] * (1 - k.b3) + k.b3 * (step * step);
+      const float update = (m_i * k.cm + (1 - k.b2) * k.cv * v_i) / (std::sqrt(n_i * k.cn) + k.eps);
+      pp[i] = (pp[i] - k.lr * update) * k.decay;
+      pm[i] = m_i;
+      pv[i] = v_i;
+      pn[i] = n_i;
+      pprev[i] = grad;
+    }
+  });
+}
+
+}  // namespace
 
 Adan::Adan(std::vector<torch::Tensor> parameters, AdanOptions options)
     : parameters_(std::move(parameters)), states_(parameters_.size()), options_(options) {}
@@ -15,6 +58,10 @@ void Adan::step() {
   const auto& o = options_;
   const auto correction = [&](double b) { return 1.0 / (1.0 - std::pow(1.0 - b, static_cast<double>(step_))); };
   const double cm = correction(o.b1), cv = correction(o.b2), cn = correction(o.b3);
+  const AdanStep fused{static_cast<float>(o.b1), static_cast<float>(o.b2), static_cast<float>(o.b3),
+                       static_cast<float>(o.eps), static_cast<float>(o.lr),
+                       static_cast<float>(1.0 / (1.0 + o.weight_decay * o.lr)), static_cast<float>(cm),
+                       static_cast<float>(cv), static_cast<float>(cn)};
   for (size_t i = 0; i < parameters_.size(); ++i) {
     auto& p = parameters_[i];
     if (!p.grad().defined()) continue;
@@ -26,6 +73,11 @@ void Adan::step() {
       s.n = torch::zeros_like(p);
       s.previous_grad = g.clone();
     }
+    if (fusable({p, g, s.m, s.v, s.n, s.previous_grad})) {
+      fused_update(fused, p, g, s.m, s.v, s.n, s.previous_grad);
+      continue;
+    }
+    // Any other device or layout: the same update in libtorch operations.
     const auto d = g - s.previous_grad;
     s.m.mul_(1 - o.b1).add_(g, o.b1);
     s.v.mul_(1 - o.b2).add_(d, o.b2);
