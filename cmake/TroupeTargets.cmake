@@ -24,3 +24,14 @@ function(troupe_link_allocator target)
     target_link_libraries(${target} PRIVATE ${TROUPE_TCMALLOC})
   endif()
 endfunction()
+
+# at::parallel_for runs on libtorch's OpenMP threads only in code compiled with OpenMP
+# (ATen/ParallelOpenMP.h); elsewhere it silently runs the whole range on the calling thread.
+# Sources that call it get OpenMP and skip the torch PCH (which is built without it). Call from
+# the directory that defines the target.
+find_package(OpenMP REQUIRED)
+function(troupe_intra_op_parallel target)
+  set_property(SOURCE ${ARGN} PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+  set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS ${OpenMP_CXX_FLAGS})
+  target_link_libraries(${target} PRIVATE ${OpenMP_CXX_LIBRARIES})
+endfunction()

@@ -8,3 +8,4 @@ troupe_warnings(troupe_dbn)
 # (nothing reads floating-point exception flags), which their loops need to vectorise.
 set_source_files_properties(causal_attention_kernel.cpp lstm_kernel.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
   COMPILE_OPTIONS -fno-trapping-math)
+troupe_intra_op_parallel(troupe_dbn causal_attention.cpp temporal_lstm.cpp)
