@@ -12,11 +12,9 @@ namespace troupe::dbn {
 
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Reference: libtorch operations.
-
-// The mask zeroes about half of the scores, so query frames go in chunks that each score only
-// the key frames up to their own last frame (3/8 of the scores skipped with 4 chunks).
+// In the libtorch-operation version the mask zeroes about half of the scores, so query frames
+// go in chunks that each score only the key frames up to their own last frame (3/8 of the
+// scores skipped with 4 chunks).
 constexpr int64_t kQueryChunks = 4;
 
 // (heads, T, T): B at each (query frame, key frame) lag, -inf where the key frame is later
