@@ -177,9 +177,8 @@ torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::T
   if (!fused_kernel_applies(q, k, v, lag_bias)) {
     return causal_trajectory_attention_reference(q, k, v, lag_bias, present, frames);
   }
-  const auto dancers = q.size(2) / frames;
-  const auto all_present = torch::ones({q.size(0), dancers}, torch::kBool);
-  return FusedCausalAttention::apply(q, k, v, lag_bias, present.defined() ? present : all_present, frames);
+  const auto keys = present.defined() ? present : torch::ones({q.size(0), q.size(2) / frames}, torch::kBool);
+  return FusedCausalAttention::apply(q, k, v, lag_bias, keys, frames);
 }
 
 }  // namespace troupe::dbn
