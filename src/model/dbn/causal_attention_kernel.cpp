@@ -15,8 +15,8 @@ TROUPE_INLINE void exponentiate(float* s, int64_t n, float shift) {
 
 // The channel loops below run over `dim`, a compile-time constant in the instantiations for
 // the usual head widths (kDim = 8, 16, 32; every built-in config uses 8). The compiler then
-// unrolls them, and each loop over keys vectorises with all channels in registers. kDim = 0 is the
-// fallback for any other width.
+// unrolls the channel sums inside the loops over keys (scores, dp), and those loops vectorise.
+// kDim = 0 serves any other width, correctly but with those two loops scalar.
 template <int64_t kDim>
 TROUPE_INLINE int64_t channels(int64_t runtime_dim) {
   return kDim > 0 ? kDim : runtime_dim;
