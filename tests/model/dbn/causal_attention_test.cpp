@@ -90,8 +90,10 @@ std::string name(const Case& c) {
          " T" + std::to_string(c.frames) + " d" + std::to_string(c.dim);
 }
 
-// Head widths 8 (the paper's), 3 and 20, and lengths around the kernel's 16-lane blocks.
-const Case kCases[] = {{1, 2, 1, 1, 8, 4}, {2, 3, 2, 7, 3, 9}, {2, 2, 3, 17, 20, 20}, {3, 8, 5, 33, 8, 40}};
+// Head widths 8 (the paper's), 16 and 32 (the kernel's other compiled widths), 3 and 20 (its
+// generic path), and lengths around its 16-lane blocks.
+const Case kCases[] = {{1, 2, 1, 1, 8, 4},   {2, 3, 2, 7, 3, 9},    {2, 2, 3, 17, 20, 20},
+                       {3, 8, 5, 33, 8, 40}, {1, 2, 2, 9, 16, 12}, {1, 1, 3, 6, 32, 6}};
 
 TEST(CausalTrajectoryAttention, MatchesTheFormulaTermByTerm) {
   for (const auto& c : kCases) {
