@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/vector_clones.h"
 
 namespace troupe::audio {
 
@@ -97,10 +98,10 @@ class KernelBuilder {
 // Sums are kept in double. resampy adds each term into its float32 output, so its results carry
 // float32 rounding noise (a few ulp, |Δ| < 1.1e-6 on the golden set); that noise is not
 // reproducible without its exact instruction sequence, and the exact sum is the better value.
-// kDotLanes partial sums let the compiler vectorise; the function is cloned for AVX2+FMA where
-// the CPU has it (the fused multiply-add changes a sum's last bits, ~1e-16 relative). Clones
-// name x86-64 feature levels: "arch=haswell" would select by CPU model, Intel Haswell only.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+// kDotLanes partial sums let the compiler vectorise; the function is cloned for AVX2+FMA and
+// AVX-512 where the CPU has them (the fused multiply-add changes a sum's last bits, ~1e-16
+// relative).
+TROUPE_VECTOR_CLONES
 double dot(const double* taps, const float* x, size_t n) {
   double acc[kDotLanes] = {};
   for (size_t i = 0; i < n; i += kDotLanes) {
@@ -207,7 +208,7 @@ void add_lanes_in_order(const DotLanes (&acc)[kPeriodsPerPass], double* sums) {
   std::memcpy(sums, &total, sizeof total);
 }
 
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+TROUPE_VECTOR_CLONES
 void dot_periods(const double* taps, size_t width, const double* window, size_t stride, double* sums) {
   DotLanes acc[kPeriodsPerPass] = {};
   for (size_t i = 0; i < width; i += kDotLanes) {

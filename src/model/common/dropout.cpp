@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/vector_clones.h"
 
 namespace troupe::model {
 
@@ -22,9 +23,7 @@ inline uint32_t element_hash(int64_t index, uint32_t seed) {
   return x;
 }
 
-#if defined(__x86_64__)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#endif
+TROUPE_VECTOR_CLONES
 void fill_mask(uint32_t seed, uint32_t threshold, float keep_scale, int64_t begin, int64_t end, float* mask) {
   for (int64_t i = begin; i < end; ++i) mask[i] = element_hash(i, seed) >= threshold ? keep_scale : 0.0f;
 }

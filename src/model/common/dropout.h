@@ -15,7 +15,6 @@ class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
   explicit DropoutImpl(double p = 0.5);
   void reset() override {}
   torch::Tensor forward(const torch::Tensor& x);
-  double p() const { return p_; }
 
  private:
   double p_;

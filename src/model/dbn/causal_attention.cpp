@@ -71,12 +71,7 @@ void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::
       const int64_t offset = task * tokens * dim;
       const kernel::HeadKeys keys(k_data + offset, v_data + offset, bias_data + (task % heads) * frames,
                                   key_dancers[static_cast<size_t>(task / heads)], frames, dim);
-      kernel::HeadQueries queries;
-      queries.frames = frames;
-      queries.dim = dim;
-      queries.tokens = tokens;
-      queries.q = q_data + offset;
-      work(task, queries, keys);
+      work(task, kernel::HeadQueries{frames, dim, tokens, q_data + offset}, keys);
     }
   });
 }

@@ -21,7 +21,6 @@ class HeadKeys {
            int64_t frames, int64_t dim);
 
   int64_t size() const { return size_; }
-  int64_t dancers() const { return dancers_; }
   // A query at frame t sees key frames 0..t of every real dancer: the first `visible(t)` keys.
   int64_t visible(int64_t t) const { return (t + 1) * dancers_; }
   const float* key_channel(int64_t c) const { return kt_.data() + c * size_; }

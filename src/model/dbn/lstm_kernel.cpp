@@ -21,9 +21,10 @@ void lstm_layer(const float* gates_in, const float* w_hh_t, int64_t sequences, i
       for (int64_t k = 0; k < hidden; ++k) axpy(h_prev[k], w_hh_t + k * width, gates.data(), width);
       float* h = out + (s * frames + t) * hidden;
       const float *i = gates.data(), *f = i + hidden, *g = f + hidden, *o = g + hidden;
+      float* c = cell.data();
       for (int64_t j = 0; j < hidden; ++j) {
-        cell[static_cast<size_t>(j)] = sigmoid(f[j]) * cell[static_cast<size_t>(j)] + sigmoid(i[j]) * tanh(g[j]);
-        h[j] = sigmoid(o[j]) * tanh(cell[static_cast<size_t>(j)]);
+        c[j] = sigmoid(f[j]) * c[j] + sigmoid(i[j]) * tanh(g[j]);
+        h[j] = sigmoid(o[j]) * tanh(c[j]);
       }
       h_prev = h;
     }

@@ -11,7 +11,7 @@ namespace {
 bool kernel_applies(const torch::nn::LSTM& lstm, const torch::Tensor& paths) {
   return !torch::GradMode::is_enabled() && paths.device().is_cpu() && paths.scalar_type() == torch::kFloat &&
          lstm->options.batch_first() && lstm->options.bias() && !lstm->options.bidirectional() &&
-         lstm->options.proj_size() == 0;
+         lstm->options.proj_size() == 0 && (lstm->options.dropout() == 0.0 || !lstm->is_training());
 }
 
 // One layer: the input projections of all steps in one matrix product, then the recurrence,

@@ -10,17 +10,9 @@
 #include <cstring>
 #include <limits>
 
-namespace troupe::dbn::kernel {
+#include "core/vector_clones.h"
 
-// The entry points are cloned for AVX2 + FMA (chosen at load time by CPU features) and for the
-// baseline instruction set.
-#if defined(__x86_64__)
-#define TROUPE_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define TROUPE_VECTOR_CLONES
-#endif
-// Helpers are inlined into each clone so that they are compiled for its instruction set.
-#define TROUPE_INLINE [[gnu::always_inline]] inline
+namespace troupe::dbn::kernel {
 
 // Independent partial sums let the compiler keep several vector accumulators without
 // reassociating floating-point additions on its own.
