@@ -8,4 +8,7 @@ troupe_warnings(troupe_dbn)
 # (nothing reads floating-point exception flags), which their loops need to vectorise.
 set_source_files_properties(causal_attention_kernel.cpp lstm_kernel.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
   COMPILE_OPTIONS -fno-trapping-math)
+# The attention kernel's 16-float vector helpers are always inlined, so the ABI GCC warns about
+# (passing such vectors to a function of the baseline clone) is never used.
+set_source_files_properties(causal_attention_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-Wno-psabi")
 troupe_intra_op_parallel(troupe_dbn causal_attention.cpp temporal_lstm.cpp)

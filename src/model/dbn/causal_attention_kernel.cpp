@@ -1,6 +1,8 @@
 #include "model/dbn/causal_attention_kernel.h"
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "model/dbn/vector_math.h"
 
@@ -25,36 +27,147 @@ TROUPE_INLINE int64_t channels(int64_t runtime_dim) {
 // s[j] = B[t - frame of j] + q . k_j over the keys visible at frame t.
 template <int64_t kDim>
 TROUPE_INLINE void score_row(const HeadKeys& keys, const float* q, int64_t runtime_dim, int64_t t, float* s) {
-  const int64_t dim = channels<kDim>(runtime_dim), n = keys.visible(t), size = keys.size();
+  const int64_t dim = channels<kDim>(runtime_dim), n = keys.visible(t), stride = keys.stride();
   const float *bias = keys.bias_for(t), *k = keys.key_channel(0);
   for (int64_t j = 0; j < n; ++j) {
     float score = bias[j];
-    for (int64_t c = 0; c < dim; ++c) score += q[c] * k[c * size + j];
+    for (int64_t c = 0; c < dim; ++c) score += q[c] * k[c * stride + j];
     s[j] = score;
   }
 }
 
-// out[c] = sum_j w[j] x[c * size + j] over j < n, for each channel c.
-TROUPE_INLINE void weighted_channel_sums(const float* w, const float* x, int64_t size, int64_t n, int64_t dim,
+// out[c] = sum_j w[j] x[c * stride + j] over j < n, for each channel c.
+TROUPE_INLINE void weighted_channel_sums(const float* w, const float* x, int64_t stride, int64_t n, int64_t dim,
                                          float* out) {
-  for (int64_t c = 0; c < dim; ++c) out[c] = dot(w, x + c * size, n);
+  for (int64_t c = 0; c < dim; ++c) out[c] = dot(w, x + c * stride, n);
 }
 
-template <int64_t kDim>
-TROUPE_INLINE void forward_rows(const HeadQueries& queries, const HeadKeys& keys, float* out, float* log_sum_exp) {
-  const int64_t dim = channels<kDim>(queries.dim);
+// The queries of one frame (one per dancer) see the same keys with the same bias, so the forward
+// pass takes up to kMaxRows of them at a time: each key and value channel is loaded once for the
+// whole group instead of once per query. Its loops run over whole blocks of kLanes keys (HeadKeys
+// pads its channels), with explicit vectors so that the group's sums stay in registers.
+constexpr int64_t kMaxRows = 5;
+static_assert(kKeyBlock == kLanes, "one padded key block is one vector");
+using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
+
+TROUPE_INLINE Lanes load_lanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+TROUPE_INLINE float lane_sum(Lanes v) {
+  float sum = 0.0f;
+  for (int64_t b = 0; b < kLanes; ++b) sum += v[b];
+  return sum;
+}
+
+// s[r * stride + j] = B[t - frame of j] + q_r . k_j for the group's rows r over the keys visible
+// at t; the padding keys of the last block get -inf, so that they weigh nothing.
+template <int64_t kDim, int64_t kRows>
+TROUPE_INLINE void score_rows(const HeadKeys& keys, const float* const* q_rows, int64_t t, float* s) {
+  const int64_t n = keys.visible(t), blocks_end = keys.padded(n), stride = keys.stride();
+  const float* bias = keys.bias_for(t);
+  for (int64_t j = 0; j < blocks_end; j += kLanes) {
+    Lanes score[kRows];
+    for (int64_t r = 0; r < kRows; ++r) score[r] = load_lanes(bias + j);
+    for (int64_t c = 0; c < kDim; ++c) {
+      const Lanes kc = load_lanes(keys.key_channel(c) + j);
+      for (int64_t r = 0; r < kRows; ++r) score[r] += q_rows[r][c] * kc;
+    }
+    for (int64_t r = 0; r < kRows; ++r) std::memcpy(s + r * stride + j, &score[r], sizeof(Lanes));
+  }
+  for (int64_t r = 0; r < kRows; ++r) {
+    std::fill(s + r * stride + n, s + r * stride + blocks_end, -std::numeric_limits<float>::infinity());
+  }
+}
+
+// out_r[c] = sum_j w[r * stride + j] v_j[c] over the padded blocks, for the group's rows r,
+// two channels at a time: every load of a value block feeds kRows sums.
+template <int64_t kDim, int64_t kRows>
+TROUPE_INLINE void weighted_values_rows(const HeadKeys& keys, const float* w, int64_t blocks_end,
+                                        float* const* out_rows) {
+  static_assert(kDim % 2 == 0, "channel pairs");
+  const int64_t stride = keys.stride();
+  for (int64_t c = 0; c < kDim; c += 2) {
+    Lanes even[kRows] = {}, odd[kRows] = {};
+    for (int64_t j = 0; j < blocks_end; j += kLanes) {
+      const Lanes v_even = load_lanes(keys.value_channel(c) + j), v_odd = load_lanes(keys.value_channel(c + 1) + j);
+      for (int64_t r = 0; r < kRows; ++r) {
+        const Lanes p = load_lanes(w + r * stride + j);
+        even[r] += p * v_even;
+        odd[r] += p * v_odd;
+      }
+    }
+    for (int64_t r = 0; r < kRows; ++r) {
+      out_rows[r][c] = lane_sum(even[r]);
+      out_rows[r][c + 1] = lane_sum(odd[r]);
+    }
+  }
+}
+
+// Rows d0 .. d0 + kRows - 1 of frame t (tokens d * T + t): scores, softmax, weighted values.
+template <int64_t kDim, int64_t kRows>
+TROUPE_INLINE void forward_group(const HeadQueries& queries, const HeadKeys& keys, int64_t t, int64_t d0, float* s,
+                                 float* out, float* log_sum_exp) {
+  const int64_t blocks_end = keys.padded(keys.visible(t)), stride = keys.stride();
+  const float* q_rows[kRows];
+  float* out_rows[kRows];
+  for (int64_t r = 0; r < kRows; ++r) {
+    const int64_t i = (d0 + r) * queries.frames + t;
+    q_rows[r] = queries.q + i * kDim;
+    out_rows[r] = out + i * kDim;
+  }
+  score_rows<kDim, kRows>(keys, q_rows, t, s);
+  float totals[kRows];
+  for (int64_t r = 0; r < kRows; ++r) {
+    float* sr = s + r * stride;
+    const float max = max_of(sr, blocks_end);
+    exponentiate(sr, blocks_end, max);  // the padding's -inf clamps to e^-87 ...
+    std::fill(sr + keys.visible(t), sr + blocks_end, 0.0f);  // ... and is set to exactly 0
+    totals[r] = sum_of(sr, blocks_end);
+    log_sum_exp[(d0 + r) * queries.frames + t] = max + std::log(totals[r]);
+  }
+  weighted_values_rows<kDim, kRows>(keys, s, blocks_end, out_rows);
+  for (int64_t r = 0; r < kRows; ++r) {
+    for (int64_t c = 0; c < kDim; ++c) out_rows[r][c] /= totals[r];
+  }
+}
+
+// The one-query-at-a-time forward pass, for head widths without a compiled instantiation.
+TROUPE_INLINE void forward_rows_any_width(const HeadQueries& queries, const HeadKeys& keys, float* out,
+                                          float* log_sum_exp) {
+  const int64_t dim = queries.dim;
   std::vector<float> scores(static_cast<size_t>(keys.size()));
   float* s = scores.data();
   for (int64_t i = 0; i < queries.tokens; ++i) {
     const int64_t t = i % queries.frames, n = keys.visible(t);
-    score_row<kDim>(keys, queries.q + i * dim, dim, t, s);
+    score_row<0>(keys, queries.q + i * dim, dim, t, s);
     const float max = max_of(s, n);
     exponentiate(s, n, max);
     const float total = sum_of(s, n);
     log_sum_exp[i] = max + std::log(total);
     float* oi = out + i * dim;
-    weighted_channel_sums(s, keys.value_channel(0), keys.size(), n, dim, oi);
+    weighted_channel_sums(s, keys.value_channel(0), keys.stride(), n, dim, oi);
     for (int64_t c = 0; c < dim; ++c) oi[c] /= total;
+  }
+}
+
+template <int64_t kDim>
+TROUPE_INLINE void forward_rows(const HeadQueries& queries, const HeadKeys& keys, float* out, float* log_sum_exp) {
+  const int64_t query_dancers = queries.tokens / queries.frames;
+  std::vector<float> scores(static_cast<size_t>(kMaxRows * keys.stride()));
+  float* s = scores.data();
+  for (int64_t t = 0; t < queries.frames; ++t) {
+    for (int64_t d0 = 0; d0 < query_dancers; d0 += kMaxRows) {
+      switch (std::min(kMaxRows, query_dancers - d0)) {
+        case 1: forward_group<kDim, 1>(queries, keys, t, d0, s, out, log_sum_exp); break;
+        case 2: forward_group<kDim, 2>(queries, keys, t, d0, s, out, log_sum_exp); break;
+        case 3: forward_group<kDim, 3>(queries, keys, t, d0, s, out, log_sum_exp); break;
+        case 4: forward_group<kDim, 4>(queries, keys, t, d0, s, out, log_sum_exp); break;
+        default: forward_group<kDim, kMaxRows>(queries, keys, t, d0, s, out, log_sum_exp); break;
+      }
+    }
   }
 }
 
@@ -75,7 +188,7 @@ TROUPE_INLINE void backward_rows(const HeadQueries& queries, const HeadKeys& key
     const float d_out_dot_out = dot(doi, out + i * dim, dim);
     for (int64_t j = 0; j < n; ++j) {
       float dp = 0.0f;
-      for (int64_t c = 0; c < dim; ++c) dp += doi[c] * v[c * size + j];
+      for (int64_t c = 0; c < dim; ++c) dp += doi[c] * v[c * keys.stride() + j];
       ds[j] = p[j] * (dp - d_out_dot_out);
     }
     // Separate passes per output array: one loop writing all of them does not vectorise.
@@ -83,7 +196,7 @@ TROUPE_INLINE void backward_rows(const HeadQueries& queries, const HeadKeys& key
     for (int64_t c = 0; c < dim; ++c) axpy(qi[c], ds, dkt + c * size, n);
     // The visible keys' bias entries are the last n of the layout (see HeadKeys::bias_for).
     axpy(1.0f, ds, grad.d_bias.data() + (size - n), n);
-    weighted_channel_sums(ds, keys.key_channel(0), size, n, dim, grad.dq + i * dim);
+    weighted_channel_sums(ds, keys.key_channel(0), keys.stride(), n, dim, grad.dq + i * dim);
   }
 }
 
@@ -94,15 +207,16 @@ HeadKeys::HeadKeys(const float* k, const float* v, const float* reversed_bias,
     : frames_(frames),
       dancers_(static_cast<int64_t>(key_dancers.size())),
       size_(frames * dancers_),
+      stride_(padded(size_)),
       key_dancers_(key_dancers),
-      kt_(static_cast<size_t>(dim * size_)),
-      vt_(kt_.size()),
-      bias_(static_cast<size_t>(size_)) {
+      kt_(static_cast<size_t>(dim * stride_), 0.0f),
+      vt_(kt_.size(), 0.0f),
+      bias_(static_cast<size_t>(size_ + kKeyBlock), 0.0f) {
   for (int64_t j = 0; j < size_; ++j) {
     const int64_t token = token_of(j);
     for (int64_t c = 0; c < dim; ++c) {
-      kt_[static_cast<size_t>(c * size_ + j)] = k[token * dim + c];
-      vt_[static_cast<size_t>(c * size_ + j)] = v[token * dim + c];
+      kt_[static_cast<size_t>(c * stride_ + j)] = k[token * dim + c];
+      vt_[static_cast<size_t>(c * stride_ + j)] = v[token * dim + c];
     }
     bias_[static_cast<size_t>(j)] = reversed_bias[frame_of(j)];
   }
@@ -121,7 +235,7 @@ void attention_forward(const HeadQueries& queries, const HeadKeys& keys, float* 
     case 8: return forward_rows<8>(queries, keys, out, log_sum_exp);
     case 16: return forward_rows<16>(queries, keys, out, log_sum_exp);
     case 32: return forward_rows<32>(queries, keys, out, log_sum_exp);
-    default: return forward_rows<0>(queries, keys, out, log_sum_exp);
+    default: return forward_rows_any_width(queries, keys, out, log_sum_exp);
   }
 }
 

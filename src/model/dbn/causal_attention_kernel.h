@@ -11,8 +11,11 @@ namespace troupe::dbn::kernel {
 
 // One (sample, head)'s keys, values and bias B, laid out so that the keys a query at frame t
 // may see are a prefix: key dancers are only the real ones (r = 0..R-1), keys go frame-major
-// (key j = m * R + r is real dancer r at frame m), and channels are rows (kt[c * R*T + j]), so
-// every inner loop runs over consecutive keys.
+// (key j = m * R + r is real dancer r at frame m), and channels are rows (kt[c * stride + j]), so
+// every inner loop runs over consecutive keys. Channel rows are zero-padded to whole blocks of
+// kKeyBlock keys, so that loops over visible keys can run over whole blocks.
+constexpr int64_t kKeyBlock = 16;
+
 class HeadKeys {
  public:
   // k, v: (tokens, d) rows, token c*T + t; reversed_bias (T): [T - 1 - l] = B[h, l];
@@ -21,18 +24,20 @@ class HeadKeys {
            int64_t frames, int64_t dim);
 
   int64_t size() const { return size_; }
+  int64_t stride() const { return stride_; }  // of the channel rows: size() rounded up to whole blocks
+  static int64_t padded(int64_t keys) { return (keys + kKeyBlock - 1) / kKeyBlock * kKeyBlock; }
   // A query at frame t sees key frames 0..t of every real dancer: the first `visible(t)` keys.
   int64_t visible(int64_t t) const { return (t + 1) * dancers_; }
-  const float* key_channel(int64_t c) const { return kt_.data() + c * size_; }
-  const float* value_channel(int64_t c) const { return vt_.data() + c * size_; }
-  // B at lag t - m for each visible key (of frame m).
+  const float* key_channel(int64_t c) const { return kt_.data() + c * stride_; }
+  const float* value_channel(int64_t c) const { return vt_.data() + c * stride_; }
+  // B at lag t - m for each visible key (of frame m), readable up to padded(visible(t)).
   const float* bias_for(int64_t t) const { return bias_.data() + (frames_ - 1 - t) * dancers_; }
   // The (tokens, d) row of key j, and the frame it is at.
   int64_t token_of(int64_t j) const { return key_dancers_[static_cast<size_t>(j % dancers_)] * frames_ + j / dancers_; }
   int64_t frame_of(int64_t j) const { return j / dancers_; }
 
  private:
-  int64_t frames_, dancers_, size_;
+  int64_t frames_, dancers_, size_, stride_;
   std::vector<int64_t> key_dancers_;
   std::vector<float> kt_, vt_, bias_;
 };

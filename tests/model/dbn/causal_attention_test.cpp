@@ -91,9 +91,11 @@ std::string name(const Case& c) {
 }
 
 // Head widths 8 (the paper's), 16 and 32 (the kernel's other compiled widths), 3 and 20 (its
-// generic path), and lengths around its 16-lane blocks.
+// generic path), lengths around its 16-key blocks, and 1 to 7 dancers: the forward pass takes
+// the queries of a frame in groups of up to 5 (7 = 5 + 2).
 const Case kCases[] = {{1, 2, 1, 1, 8, 4},   {2, 3, 2, 7, 3, 9},    {2, 2, 3, 17, 20, 20},
-                       {3, 8, 5, 33, 8, 40}, {1, 2, 2, 9, 16, 12}, {1, 1, 3, 6, 32, 6}};
+                       {3, 8, 5, 33, 8, 40}, {1, 2, 2, 9, 16, 12}, {1, 1, 3, 6, 32, 6},
+                       {2, 2, 7, 5, 8, 6},   {1, 2, 4, 11, 16, 11}};
 
 TEST(CausalTrajectoryAttention, MatchesTheFormulaTermByTerm) {
   for (const auto& c : kCases) {
