@@ -4,9 +4,10 @@
 #include <cstring>
 #include <limits>
 
-#include "model/dbn/vector_math.h"
+#include "model/common/vector_math.h"
 
 namespace troupe::dbn::kernel {
+using namespace model::vector_math;
 
 namespace {
 
@@ -123,8 +124,7 @@ TROUPE_INLINE void forward_group(const HeadQueries& queries, const HeadKeys& key
   for (int64_t r = 0; r < kRows; ++r) {
     float* sr = s + r * stride;
     const float max = max_of(sr, blocks_end);
-    exponentiate(sr, blocks_end, max);  // the padding's -inf clamps to e^-87 ...
-    std::fill(sr + keys.visible(t), sr + blocks_end, 0.0f);  // ... and is set to exactly 0
+    exponentiate(sr, blocks_end, max);  // the padding's -inf becomes exactly 0
     totals[r] = sum_of(sr, blocks_end);
     log_sum_exp[(d0 + r) * queries.frames + t] = max + std::log(totals[r]);
   }

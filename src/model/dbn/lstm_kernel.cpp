@@ -2,9 +2,10 @@
 
 #include <vector>
 
-#include "model/dbn/vector_math.h"
+#include "model/common/vector_math.h"
 
 namespace troupe::dbn::kernel {
+using namespace model::vector_math;
 
 TROUPE_VECTOR_CLONES
 void lstm_layer(const float* gates_in, const float* w_hh_t, int64_t sequences, int64_t frames, int64_t hidden,

@@ -2,7 +2,7 @@
 // The recurrence of one LSTM layer on plain float arrays, for inference (no autograd). At the
 // DBN's generation sizes (C sequences of hidden 64), libtorch's LSTM spends its time in the
 // dozen operator calls of every step, not in arithmetic; this loop does a step in a few
-// microseconds. Torch-free, built like the attention kernel (vector_math.h).
+// microseconds. Torch-free, built like the attention kernel (model/common/vector_math.h).
 #include <cstdint>
 
 namespace troupe::dbn::kernel {

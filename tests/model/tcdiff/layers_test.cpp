@@ -1,6 +1,6 @@
 // Building blocks with fast paths: the attention (scale folded into q, softmax in place without
-// autograd) computes the textbook softmax(q k^T / sqrt(d_head) + key bias) v, with and without
-// autograd; LayerNorm and Mish run bf16 inputs in fp32 and give fp32 inputs the library's result.
+// autograd, blocks of queries when sampling) computes the textbook
+// softmax(q k^T / sqrt(d_head) + key bias) v on each of its paths; LayerNorm and Mish run bf16 inputs in fp32 and give fp32 inputs the library's result.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,27 +28,32 @@ torch::Tensor reference_attention(MultiHeadAttention& attention, int64_t heads, 
   return project("to_out", torch::matmul(weights, v).transpose(1, 2).reshape({queries.size(0), queries.size(1), -1}));
 }
 
-void expect_textbook_attention(int64_t dim, int64_t heads) {
+void expect_textbook_attention(int64_t dim, int64_t heads, int64_t query_count, int64_t key_count) {
   torch::manual_seed(4);
   MultiHeadAttention attention(dim, heads, 0.0);
-  const auto queries = torch::randn({2, 9, dim}), memory = torch::randn({2, 5, dim});
-  const auto rotary_q = Rotary::at_positions(torch::arange(9), dim / heads);
-  const auto rotary_k = Rotary::at_positions(torch::arange(5), dim / heads);
-  auto key_bias = torch::zeros({2, 5});
-  key_bias[1][4] = -std::numeric_limits<float>::infinity();  // the second sample's last key is masked out
+  const auto queries = torch::randn({2, query_count, dim}), memory = torch::randn({2, key_count, dim});
+  const auto rotary_q = Rotary::at_positions(torch::arange(query_count), dim / heads);
+  const auto rotary_k = Rotary::at_positions(torch::arange(key_count), dim / heads);
+  auto key_bias = torch::zeros({2, key_count});
+  key_bias[1].narrow(0, key_count / 2, key_count - key_count / 2) = -std::numeric_limits<float>::infinity();
   const auto expected = reference_attention(attention, heads, queries, memory, rotary_q, rotary_k, key_bias);
   const auto with_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
   ASSERT_TRUE(with_grad.requires_grad());
   with_grad.sum().backward();  // the autograd path still differentiates
   torch::NoGradGuard no_grad;
   const auto without_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
+  attention->eval();  // sampling: blocks of queries, no score tensor
+  const auto sampling = attention(queries, memory, rotary_q, rotary_k, key_bias);
   EXPECT_TRUE(torch::allclose(with_grad, expected, 1e-5, 1e-6)) << (with_grad - expected).abs().max();
   EXPECT_TRUE(torch::equal(without_grad, with_grad.detach()));
+  EXPECT_TRUE(torch::allclose(sampling, expected, 1e-5, 1e-6)) << (sampling - expected).abs().max();
 }
 
-TEST(MultiHeadAttention, EqualsTheTextbookFormulaWithAndWithoutAutograd) {
-  expect_textbook_attention(32, 2);  // head dim 16: scale 1/4, a power of two
-  expect_textbook_attention(24, 2);  // head dim 12: scale 1/sqrt(12), rounding differs
+TEST(MultiHeadAttention, EqualsTheTextbookFormulaOnEveryPath) {
+  expect_textbook_attention(32, 2, 9, 5);  // head dim 16: scale 1/4, a power of two
+  expect_textbook_attention(24, 2, 9, 5);  // head dim 12: scale 1/sqrt(12), rounding differs
+  // More queries than one sampling block (256), and half of sample 1's keys masked out.
+  expect_textbook_attention(32, 4, 300, 270);
 }
 
 TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {

@@ -1,8 +1,8 @@
 #pragma once
-// Small float loops for the DBN's torch-free kernels (causal_attention_kernel.cpp,
-// lstm_kernel.cpp). Written so that GCC vectorises them: explicit partial sums instead of
+// Small float loops for the CPU kernels of both networks (the DBN's attention and LSTM, the
+// denoiser's blocked attention). Written so that GCC vectorises them: explicit partial sums instead of
 // reassociation, and an exp of plain arithmetic instead of libm calls. Include only from
-// sources built with -fno-trapping-math (see CMakeLists.txt); without it GCC keeps the clamps
+// sources built with -fno-trapping-math (see src/model/dbn/CMakeLists.txt); without it GCC keeps the clamps
 // as branches and the loops around them stay scalar.
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 #include "core/vector_clones.h"
 
-namespace troupe::dbn::kernel {
+namespace troupe::model::vector_math {
 
 // Independent partial sums let the compiler keep several vector accumulators without
 // reassociating floating-point additions on its own.
@@ -60,9 +60,10 @@ TROUPE_INLINE void axpy(float a, const float* __restrict x, float* __restrict y,
 
 // e^x for x <= 0, relative error ~1e-7: e^x = 2^n e^r with n = round(x / ln 2), |r| <= ln(2)/2,
 // e^r by its Taylor series to r^7 (truncation < 6e-9). Plain arithmetic, so loops over it
-// vectorise (libm's expf is one call per score). Below -87, 2^n would leave the normal range;
-// e^-87 = 1.6e-38 is zero to a softmax whose largest weight is 1.
+// vectorise (libm's expf is one call per score). Below -87, 2^n would leave the normal range, and
+// the result is 0 (e^-87 = 1.6e-38): masked scores of -inf then weigh exactly nothing.
 TROUPE_INLINE float exp_nonpositive(float x) {
+  const bool underflows = x < -87.0f;
   x = std::max(x, -87.0f);
   constexpr float kRound = 12582912.0f;  // 1.5 * 2^23: adding and subtracting it rounds to nearest
   const float n = (x * 1.44269504088896341f + kRound) - kRound;
@@ -78,7 +79,7 @@ TROUPE_INLINE float exp_nonpositive(float x) {
   const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
   float two_to_n;
   std::memcpy(&two_to_n, &bits, sizeof two_to_n);
-  return p * two_to_n;
+  return underflows ? 0.0f : p * two_to_n;
 }
 
 // The logistic function, 1 / (1 + e^-x), through e^-|x| so that exp never overflows.
@@ -93,4 +94,4 @@ TROUPE_INLINE float tanh(float x) {
   return std::copysign((1.0f - e) / (1.0f + e), x);
 }
 
-}  // namespace troupe::dbn::kernel
+}  // namespace troupe::model::vector_math

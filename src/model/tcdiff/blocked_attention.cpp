@@ -1,0 +1,67 @@
+#include "model/tcdiff/blocked_attention.h"
+
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "model/common/vector_math.h"
+
+namespace troupe::tcdiff {
+namespace {
+
+using namespace model::vector_math;
+
+// Queries per task: 256 rows of 750 scores (768 KB) stay in this machine's L2 cache between the
+// two products, and a paper-size self-attention still splits into 48 tasks for the threads.
+constexpr int64_t kQueryBlock = 256;
+
+// Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place; bias (n) or null.
+TROUPE_VECTOR_CLONES
+void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias) {
+  for (int64_t r = 0; r < rows; ++r) {
+    float* x = s + r * n;
+    if (bias != nullptr) {
+      for (int64_t j = 0; j < n; ++j) x[j] += bias[j];
+    }
+    const float max = max_of(x, n);
+    for (int64_t j = 0; j < n; ++j) x[j] = exp_nonpositive(x[j] - max);
+    const float scale = 1.0f / sum_of(x, n);
+    for (int64_t j = 0; j < n; ++j) x[j] *= scale;
+  }
+}
+
+}  // namespace
+
+bool blocked_attention_applies(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+  if (torch::GradMode::is_enabled()) return false;
+  for (const auto* t : {&q, &k, &v}) {
+    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
+  }
+  return true;
+}
+
+torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                                const torch::Tensor& key_bias) {
+  const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
+  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::Tensor();
+  auto out = torch::empty({batch, queries, heads, dim}, q.options());
+  const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
+  at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
+    std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
+      const int64_t rows = std::min(kQueryBlock, queries - first);
+      auto scores = torch::from_blob(buffer.data(), {rows, keys});
+      // The products run on this task's thread: BLAS does not start threads of its own inside
+      // a parallel region.
+      at::mm_out(scores, q[b][h].narrow(0, first, rows), k[b][h].t());
+      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias[b].data_ptr<float>() : nullptr);
+      auto rows_out = out[b].narrow(0, first, rows).select(1, h);  // (rows, dim), row stride heads * dim
+      at::mm_out(rows_out, scores, v[b][h]);
+    }
+  });
+  return out.flatten(2);
+}
+
+}  // namespace troupe::tcdiff
