@@ -53,7 +53,9 @@ torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& queries, cons
   // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
   // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
   // Sampling on the CPU (no gradients, no dropout) never materialises the scores.
-  if (!is_training() && blocked_attention_applies(q, k, v)) return to_out_(blocked_attention(q * scale, k, v, key_bias));
+  if (!is_training() && blocked_attention_applies(q, k, v)) {
+    return to_out_(blocked_attention(q * scale, k, v, key_bias));
+  }
   auto scores = torch::matmul(q * scale, k.transpose(-1, -2));  // (B, h, Lq, Lk)
   if (key_bias.defined()) {
     scores = scores + key_bias.to(scores.dtype()).view({key_bias.size(0), 1, 1, key_bias.size(1)});

@@ -1,6 +1,7 @@
 // Building blocks with fast paths: the attention (scale folded into q, softmax in place without
 // autograd, blocks of queries when sampling) computes the textbook
-// softmax(q k^T / sqrt(d_head) + key bias) v on each of its paths; LayerNorm and Mish run bf16 inputs in fp32 and give fp32 inputs the library's result.
+// softmax(q k^T / sqrt(d_head) + key bias) v on each of its paths; LayerNorm and Mish run bf16
+// inputs in fp32 and give fp32 inputs the library's result.
 #include <gtest/gtest.h>
 
 #include <cmath>
