@@ -1,5 +1,5 @@
-// Building blocks with fast paths: the attention (scale folded into q, softmax in place without
-// autograd, blocks of queries when sampling) computes the textbook
+// Building blocks with fast paths: the attention (scale folded into q; without autograd, rotary
+// positions in one pass and the softmax in place; blocks of queries when sampling) computes the textbook
 // softmax(q k^T / sqrt(d_head) + key bias) v on each of its paths; LayerNorm and Mish run bf16
 // inputs in fp32 and give fp32 inputs the library's result.
 #include <gtest/gtest.h>
@@ -41,12 +41,12 @@ void expect_textbook_attention(int64_t dim, int64_t heads, int64_t query_count, 
   const auto with_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
   ASSERT_TRUE(with_grad.requires_grad());
   with_grad.sum().backward();  // the autograd path still differentiates
-  torch::NoGradGuard no_grad;
+  torch::NoGradGuard no_grad;  // rotary positions in one pass, the softmax in place
   const auto without_grad = attention(queries, memory, rotary_q, rotary_k, key_bias);
   attention->eval();  // sampling: blocks of queries, no score tensor
   const auto sampling = attention(queries, memory, rotary_q, rotary_k, key_bias);
   EXPECT_TRUE(torch::allclose(with_grad, expected, 1e-5, 1e-6)) << (with_grad - expected).abs().max();
-  EXPECT_TRUE(torch::equal(without_grad, with_grad.detach()));
+  EXPECT_TRUE(torch::allclose(without_grad, expected, 1e-5, 1e-6)) << (without_grad - expected).abs().max();
   EXPECT_TRUE(torch::allclose(sampling, expected, 1e-5, 1e-6)) << (sampling - expected).abs().max();
 }
 

@@ -1,4 +1,4 @@
-#include "model/tcdiff/blocked_attention.h"
+#include "model/tcdiff/inference_kernels.h"
 
 #include <ATen/Parallel.h>
 
@@ -31,11 +31,20 @@ void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias) {
   }
 }
 
+// out[j] = x[j] c[j] + x[j ^ 1] s[j] with s's even entries negated: rotate_half's sign.
+TROUPE_VECTOR_CLONES
+void rotate_row(const float* x, const float* c, const float* s, int64_t dim, float* out) {
+  for (int64_t j = 0; j < dim; j += 2) {
+    out[j] = x[j] * c[j] - x[j + 1] * s[j];
+    out[j + 1] = x[j + 1] * c[j + 1] + x[j] * s[j + 1];
+  }
+}
+
 }  // namespace
 
-bool blocked_attention_applies(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors) {
   if (torch::GradMode::is_enabled()) return false;
-  for (const auto* t : {&q, &k, &v}) {
+  for (const auto* t : tensors) {
     if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
   }
   return true;
@@ -62,6 +71,22 @@ torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, 
     }
   });
   return out.flatten(2);
+}
+
+torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
+  TORCH_CHECK(x.stride(3) == 1 && cos.is_contiguous() && sin.is_contiguous(), "rotate_pairs: layout");
+  const int64_t heads = x.size(1), length = x.size(2), dim = x.size(3);
+  auto out = torch::empty(x.sizes(), x.options());
+  const float *x_data = x.data_ptr<float>(), *cos_data = cos.data_ptr<float>(), *sin_data = sin.data_ptr<float>();
+  float* out_data = out.data_ptr<float>();
+  at::parallel_for(0, x.size(0) * heads * length, 256, [&](int64_t begin, int64_t end) {
+    for (int64_t row = begin; row < end; ++row) {
+      const int64_t b = row / (heads * length), h = row / length % heads, l = row % length;
+      rotate_row(x_data + b * x.stride(0) + h * x.stride(1) + l * x.stride(2), cos_data + l * dim,
+                 sin_data + l * dim, dim, out_data + row * dim);
+    }
+  });
+  return out;
 }
 
 }  // namespace troupe::tcdiff
