@@ -42,7 +42,9 @@ tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(const torch::Tenso
   const int64_t B = music.size(0);
   const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(music.device());
   const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
-  return denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype_), keep);
+  auto encoded = denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype_), keep);
+  denoiser_->cache_music_keys_values(encoded);  // every step reuses them
+  return encoded;
 }
 
 torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music,

@@ -53,10 +53,17 @@ torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic
   const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d).to(x_t.scalar_type()));
   const auto time_vector = to_time_vector_(time_hidden) + music.pooled;  // (B, d), drives FiLM
   const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
-  const auto memory = memory_norm_(torch::cat({music.tokens, time_tokens}, 1));  // (B, S + 2, d)
-
   const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});
+  if (!music.cross_keys_values.empty()) {  // the music rows are projected already; LayerNorm works per row
+    return transformer_(tokens, memory_norm_(time_tokens), time_vector, music.tokens, trajectory, present,
+                        &music.cross_keys_values);
+  }
+  const auto memory = memory_norm_(torch::cat({music.tokens, time_tokens}, 1));  // (B, S + 2, d)
   return transformer_(tokens, memory, time_vector, music.tokens, trajectory, present);
+}
+
+void DenoiserImpl::cache_music_keys_values(EncodedMusic& music) {
+  music.cross_keys_values = transformer_->cross_keys_values(memory_norm_(music.tokens));
 }
 
 namespace {

@@ -29,6 +29,10 @@ class DenoiserImpl : public torch::nn::Module {
   EncodedMusic encode_music(const torch::Tensor& music, const torch::Tensor& keep_music);
   torch::Tensor denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t,
                         const torch::Tensor& present = {});
+  // Projects the music rows of every decoder block's cross-attention memory once, for all the
+  // steps of a sample: the memory is [music tokens ; time tokens], and only the time tokens
+  // change from step to step. denoise() then projects just the time tokens.
+  void cache_music_keys_values(EncodedMusic& music);
 
   const TcdiffConfig& config() const { return config_; }
   // Parameter counts of the paper's parts (input/output, fusion, music, time, transformer, ...).

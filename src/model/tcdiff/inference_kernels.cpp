@@ -31,7 +31,7 @@ void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias) {
   }
 }
 
-// out[j] = x[j] c[j] + x[j ^ 1] s[j] with s's even entries negated: rotate_half's sign.
+// One row of x cos + rotate_half(x) sin: (x_2i, x_2i+1) -> (x_2i c - x_2i+1 s, x_2i+1 c + x_2i s).
 TROUPE_VECTOR_CLONES
 void rotate_row(const float* x, const float* c, const float* s, int64_t dim, float* out) {
   for (int64_t j = 0; j < dim; j += 2) {
@@ -50,24 +50,34 @@ bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors
   return true;
 }
 
+namespace {
+// The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides: a view made without
+// the dispatcher's indexing operations, which cost more than a small task's products here.
+torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
+  const auto offset = b * t.stride(0) + h * t.stride(1) + first * t.stride(2);
+  return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
+}
+}  // namespace
+
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias) {
   const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
   const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::Tensor();
   auto out = torch::empty({batch, queries, heads, dim}, q.options());
+  const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
   const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
   at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
     std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
     for (int64_t task = begin; task < end; ++task) {
       const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
       const int64_t rows = std::min(kQueryBlock, queries - first);
-      auto scores = torch::from_blob(buffer.data(), {rows, keys});
+      auto scores = torch::from_blob(buffer.data(), {rows, keys}, q.options());
       // The products run on this task's thread: BLAS does not start threads of its own inside
       // a parallel region.
-      at::mm_out(scores, q[b][h].narrow(0, first, rows), k[b][h].t());
-      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias[b].data_ptr<float>() : nullptr);
-      auto rows_out = out[b].narrow(0, first, rows).select(1, h);  // (rows, dim), row stride heads * dim
-      at::mm_out(rows_out, scores, v[b][h]);
+      at::mm_out(scores, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
+      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias.data_ptr<float>() + b * keys : nullptr);
+      auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
+      at::mm_out(rows_out, scores, matrix_at(v, b, h, 0, keys, dim));
     }
   });
   return out.flatten(2);

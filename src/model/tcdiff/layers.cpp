@@ -44,12 +44,24 @@ torch::Tensor MultiHeadAttentionImpl::split_heads(const torch::Tensor& x) const 
   return x.unflatten(-1, {heads_, x.size(-1) / heads_}).transpose(1, 2);
 }
 
+KeysValues KeysValues::followed_by(const KeysValues& more) const {
+  return {torch::cat({k, more.k}, 2), torch::cat({v, more.v}, 2)};
+}
+
 torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& queries, const torch::Tensor& keys_values,
                                               const Rotary& rotary_q, const Rotary& rotary_k,
                                               const torch::Tensor& key_bias) {
+  return attend(queries, rotary_q, project_keys_values(keys_values, rotary_k), key_bias);
+}
+
+KeysValues MultiHeadAttentionImpl::project_keys_values(const torch::Tensor& keys_values, const Rotary& rotary_k) {
+  return {rotary_k.apply(split_heads(to_k_(keys_values))), split_heads(to_v_(keys_values))};
+}
+
+torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const Rotary& rotary_q,
+                                             const KeysValues& keys_values, const torch::Tensor& key_bias) {
   const auto q = rotary_q.apply(split_heads(to_q_(queries)));
-  const auto k = rotary_k.apply(split_heads(to_k_(keys_values)));
-  const auto v = split_heads(to_v_(keys_values));
+  const auto &k = keys_values.k, &v = keys_values.v;
   const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
   // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
   // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
@@ -126,11 +138,17 @@ DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
 
 torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
                                         const Rotary& rotary_x, const Rotary& rotary_memory,
-                                        const torch::Tensor& self_key_bias) {
+                                        const torch::Tensor& self_key_bias, const KeysValues* memory_prefix) {
   auto normed = norm_self_(x);
   auto h = x + film_self_(dropout_(self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias)), time);
-  h = h + film_cross_(dropout_(cross_attention_(norm_cross_(h), memory, rotary_x, rotary_memory)), time);
+  auto memory_keys_values = cross_keys_values(memory, rotary_memory);
+  if (memory_prefix != nullptr) memory_keys_values = memory_prefix->followed_by(memory_keys_values);
+  h = h + film_cross_(dropout_(cross_attention_->attend(norm_cross_(h), rotary_x, memory_keys_values)), time);
   return h + film_ff_(dropout_(feed_forward_(norm_ff_(h))), time);
+}
+
+KeysValues DecoderBlockImpl::cross_keys_values(const torch::Tensor& memory, const Rotary& rotary_memory) {
+  return cross_attention_->project_keys_values(memory, rotary_memory);
 }
 
 }  // namespace troupe::tcdiff

@@ -16,6 +16,12 @@ struct Rotary {
   torch::Tensor apply(const torch::Tensor& x) const;
 };
 
+// One attention's projected keys (rotated) and values, (B, heads, Lk, d/h) each.
+struct KeysValues {
+  torch::Tensor k, v;
+  KeysValues followed_by(const KeysValues& more) const;  // concatenated along Lk
+};
+
 // Multi-head attention with rotary positions on queries and keys (a true relative encoding:
 // token t attends to token s by their frame distance).
 class MultiHeadAttentionImpl : public torch::nn::Module {
@@ -25,6 +31,11 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
   // (0 or -inf, to mask keys out) or undefined -> (B, Lq, d)
   torch::Tensor forward(const torch::Tensor& queries, const torch::Tensor& keys_values, const Rotary& rotary_q,
                         const Rotary& rotary_k, const torch::Tensor& key_bias = {});
+  // The same in two halves, so that keys and values that do not change can be projected once:
+  // keys_values (B, Lk, d) -> KeysValues; then the queries against them.
+  KeysValues project_keys_values(const torch::Tensor& keys_values, const Rotary& rotary_k);
+  torch::Tensor attend(const torch::Tensor& queries, const Rotary& rotary_q, const KeysValues& keys_values,
+                       const torch::Tensor& key_bias = {});
 
  private:
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, L, d) -> (B, h, L, d/h)
@@ -94,9 +105,13 @@ class DecoderBlockImpl : public torch::nn::Module {
  public:
   DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
   // x (B, L, d), memory (B, M, d), time (B, d), self_key_bias (B, L) or undefined: the
-  // self-attention's key mask (padding dancers' tokens)
+  // self-attention's key mask (padding dancers' tokens). With memory_prefix, the
+  // cross-attention's keys and values are memory_prefix's followed by memory's.
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
-                        const Rotary& rotary_x, const Rotary& rotary_memory, const torch::Tensor& self_key_bias = {});
+                        const Rotary& rotary_x, const Rotary& rotary_memory, const torch::Tensor& self_key_bias = {},
+                        const KeysValues* memory_prefix = nullptr);
+  // The cross-attention's keys and values of memory rows (B, M, d) at rotary positions.
+  KeysValues cross_keys_values(const torch::Tensor& memory, const Rotary& rotary_memory);
 
  private:
   LayerNormFp32 norm_self_{nullptr}, norm_cross_{nullptr}, norm_ff_{nullptr};

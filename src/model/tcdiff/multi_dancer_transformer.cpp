@@ -15,23 +15,36 @@ MultiDancerTransformerImpl::MultiDancerTransformerImpl(const TcdiffConfig& confi
 
 torch::Tensor MultiDancerTransformerImpl::forward(const torch::Tensor& tokens, const torch::Tensor& memory,
                                                   const torch::Tensor& time, const torch::Tensor& music,
-                                                  const torch::Tensor& trajectory, const torch::Tensor& present) {
+                                                  const torch::Tensor& trajectory, const torch::Tensor& present,
+                                                  const std::vector<KeysValues>* memory_prefix) {
   const int64_t B = tokens.size(0), C = tokens.size(1), S = tokens.size(2), d = tokens.size(3);
   // Frame-major sequence of all dancers' tokens; a token's rotary position is its frame, so
   // attention sees time distances and the same frame of every dancer at distance 0.
   auto x = tokens.permute({0, 2, 1, 3}).reshape({B, S * C, d});
   const auto device = tokens.device();
   const auto rotary_x = Rotary::at_positions(torch::arange(S, device).repeat_interleave(C), head_dim_);
-  const auto rotary_memory = Rotary::at_positions(torch::arange(memory.size(1), device), head_dim_);
+  const int64_t first_memory_row = memory_prefix != nullptr ? memory_prefix->front().k.size(2) : 0;
+  const auto rotary_memory =
+      Rotary::at_positions(torch::arange(first_memory_row, first_memory_row + memory.size(1), device), head_dim_);
   // Per key token s*C + c: dancer c's bias, (B, C) -> (B, S*C).
   auto key_bias = model::absent_key_bias(present, x.options());
   if (key_bias.defined()) key_bias = key_bias.unsqueeze(1).expand({B, S, C}).reshape({B, S * C});
-  for (const auto& block : *blocks_) {
-    x = block->as<DecoderBlockImpl>()->forward(x, memory, time, rotary_x, rotary_memory, key_bias);
+  for (size_t i = 0; i < blocks_->size(); ++i) {
+    x = blocks_[i]->as<DecoderBlockImpl>()->forward(x, memory, time, rotary_x, rotary_memory, key_bias,
+                                                    memory_prefix != nullptr ? &(*memory_prefix)[i] : nullptr);
   }
   const auto raw = output_projection_(x).reshape({B, S, C, -1}).permute({0, 2, 1, 3});  // r: (B, C, S, 151)
   if (!footwork_adaptor_) return raw;
   return footwork_adaptor_(raw, time, music, trajectory);
+}
+
+std::vector<KeysValues> MultiDancerTransformerImpl::cross_keys_values(const torch::Tensor& memory) {
+  const auto rotary_memory = Rotary::at_positions(torch::arange(memory.size(1), memory.device()), head_dim_);
+  std::vector<KeysValues> per_block;
+  for (const auto& block : *blocks_) {
+    per_block.push_back(block->as<DecoderBlockImpl>()->cross_keys_values(memory, rotary_memory));
+  }
+  return per_block;
 }
 
 }  // namespace troupe::tcdiff

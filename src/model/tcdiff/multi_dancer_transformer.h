@@ -3,6 +3,8 @@
 // frames give the raw motion r (Eq. 5); the Footwork Adaptor turns it into x0 (Eq. 6-7).
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "model/tcdiff/config.h"
 #include "model/tcdiff/footwork_adaptor.h"
 #include "model/tcdiff/layers.h"
@@ -15,9 +17,14 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
   // tokens (B, C, S, d), memory (B, M, d), time (B, d), music (B, S, d),
   // trajectory (B, C, S, 2), present (B, C) bool or undefined -> x0 (B, C, S, 151).
   // Padding dancers' tokens are never keys of the self-attention; every other part works per
-  // token, so a real dancer's output does not depend on the padding.
+  // token, so a real dancer's output does not depend on the padding. memory_prefix: per block,
+  // the cross-attention keys and values of memory rows that come before `memory`
+  // (cross_keys_values), or null.
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
-                        const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {});
+                        const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {},
+                        const std::vector<KeysValues>* memory_prefix = nullptr);
+  // Per block, the cross-attention keys and values of memory rows (B, M, d) at positions 0..M-1.
+  std::vector<KeysValues> cross_keys_values(const torch::Tensor& memory);
 
  private:
   int64_t head_dim_;

@@ -4,6 +4,8 @@
 // replaced by learned "no music" embeddings.
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "model/tcdiff/config.h"
 #include "model/tcdiff/layers.h"
 
@@ -12,6 +14,9 @@ namespace troupe::tcdiff {
 struct EncodedMusic {
   torch::Tensor tokens;  // (B, S, d) per-frame music tokens (cross-attention memory)
   torch::Tensor pooled;  // (B, d) summary added to the FiLM time vector
+  // Per decoder block, the cross-attention's keys and values of these tokens, which every step
+  // of a sample reuses (Denoiser::cache_music_keys_values); empty until then.
+  std::vector<KeysValues> cross_keys_values;
 };
 
 class MusicEncoderImpl : public torch::nn::Module {

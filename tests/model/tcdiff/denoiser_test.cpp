@@ -38,6 +38,27 @@ TEST(Denoiser, ShapesAndFiniteOutputsInBothFusionModes) {
     }
 }
 
+// A sampler projects the music rows of the cross-attention memory once (cache_music_keys_values);
+// x0 must be what the uncached denoiser gives, with padding dancers and both guidance branches.
+TEST(Denoiser, CachedMusicKeysAndValuesGiveTheSameX0) {
+  torch::manual_seed(3);
+  Denoiser model(tiny(FusionMode::kCountAgnostic, 0));
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const auto& c = model->config();
+  const auto x = torch::randn({2, 3, c.window, c.frame_dim}), music = torch::randn({2, c.window, c.music_dim});
+  const auto t = torch::tensor({7, 400}, torch::kLong), keep = torch::tensor({true, false});
+  const auto present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+  auto encoded = model->encode_music(music, keep);
+  const auto plain = model->denoise(x, encoded, t, present);
+  model->cache_music_keys_values(encoded);
+  ASSERT_EQ(encoded.cross_keys_values.size(), static_cast<size_t>(c.layers));
+  const auto cached = model->denoise(x, encoded, t, present);
+  EXPECT_TRUE(torch::allclose(cached, plain, 1e-5, 1e-5)) << (cached - plain).abs().max();
+  const auto other_time = model->denoise(x, encoded, torch::tensor({900, 3}, torch::kLong), present);
+  EXPECT_GT((other_time - cached).abs().max().item<float>(), 1e-3);  // the time tokens still count
+}
+
 TEST(Denoiser, CountAgnosticModelServesAnyDancerCount) {
   torch::manual_seed(1);
   Denoiser model(tiny(FusionMode::kCountAgnostic, 0));
