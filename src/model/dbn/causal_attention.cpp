@@ -58,20 +58,25 @@ void scatter_key_gradients(const kernel::HeadKeys& keys, const kernel::HeadGradi
   }
 }
 
-// Runs `work(task, queries, keys)` for every (sample, head) task in parallel.
+// Runs `work(task, queries, keys)` for every (sample, head) task in parallel. q may hold the last
+// frames of every dancer only (causal_trajectory_attention).
 template <typename Work>
 void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                    const torch::Tensor& reversed_bias, const std::vector<std::vector<int64_t>>& key_dancers,
                    int64_t frames, const Work& work) {
-  const int64_t heads = q.size(1), tokens = q.size(2), dim = q.size(3);
+  const int64_t heads = q.size(1), query_tokens = q.size(2), key_tokens = k.size(2), dim = q.size(3);
+  const int64_t query_frames = query_tokens / (key_tokens / frames);
   const float *q_data = q.data_ptr<float>(), *k_data = k.data_ptr<float>(), *v_data = v.data_ptr<float>();
   const float* bias_data = reversed_bias.data_ptr<float>();
   at::parallel_for(0, q.size(0) * heads, 1, [&](int64_t begin, int64_t end) {
     for (int64_t task = begin; task < end; ++task) {
-      const int64_t offset = task * tokens * dim;
-      const kernel::HeadKeys keys(k_data + offset, v_data + offset, bias_data + (task % heads) * frames,
+      const int64_t key_offset = task * key_tokens * dim;
+      const kernel::HeadKeys keys(k_data + key_offset, v_data + key_offset, bias_data + (task % heads) * frames,
                                   key_dancers[static_cast<size_t>(task / heads)], frames, dim);
-      work(task, kernel::HeadQueries{frames, dim, tokens, q_data + offset}, keys);
+      work(task,
+           kernel::HeadQueries{query_frames, dim, query_tokens, q_data + task * query_tokens * dim,
+                               frames - query_frames},
+           keys);
     }
   });
 }
@@ -104,7 +109,7 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
                &log_sum_exp = saved[5], &present = saved[6];
     const int64_t frames = ctx->saved_data["frames"].toInt(), window = ctx->saved_data["window"].toInt();
     const auto d_out = grad_outputs[0].contiguous();
-    const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), dim = q.size(3);
+    const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), key_tokens = k.size(2), dim = q.size(3);
     // Padding dancers' keys and values get no gradient, so dk and dv start at zero.
     auto dq = torch::empty_like(q), dk = torch::zeros_like(k), dv = torch::zeros_like(v);
     auto d_reversed_bias = torch::zeros({batch, heads, frames}, q.options());  // per task, summed below
@@ -114,12 +119,13 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
           *db_data = d_reversed_bias.data_ptr<float>();
     for_each_head(q, k, v, reversed_bias, key_dancers_of(present), frames,
                   [&](int64_t task, const kernel::HeadQueries& queries, const kernel::HeadKeys& keys) {
-                    const int64_t offset = task * tokens * dim;
+                    const int64_t offset = task * tokens * dim, key_offset = task * key_tokens * dim;
                     kernel::HeadGradients grad(keys, dim);
                     grad.dq = dq_data + offset;
                     kernel::attention_backward(queries, keys, out_data + offset, lse_data + task * tokens,
                                                d_out_data + offset, grad);
-                    scatter_key_gradients(keys, grad, dim, dk_data + offset, dv_data + offset, db_data + task * frames);
+                    scatter_key_gradients(keys, grad, dim, dk_data + key_offset, dv_data + key_offset,
+                                          db_data + task * frames);
                   });
     auto d_lag_bias = torch::zeros({heads, window}, q.options());
     d_lag_bias.narrow(1, 0, frames).copy_(d_reversed_bias.sum(0).flip({1}));
@@ -140,31 +146,33 @@ bool fused_kernel_applies(const torch::Tensor& q, const torch::Tensor& k, const 
 torch::Tensor causal_trajectory_attention_reference(const torch::Tensor& q, const torch::Tensor& k,
                                                     const torch::Tensor& v, const torch::Tensor& lag_bias,
                                                     const torch::Tensor& present, int64_t frames) {
-  const auto batch = q.size(0), heads = q.size(1), dancers = q.size(2) / frames, dim = q.size(3);
-  const auto q5 = q.reshape({batch, heads, dancers, frames, dim});
+  const auto batch = q.size(0), heads = q.size(1), dancers = k.size(2) / frames, dim = q.size(3);
+  const auto query_frames = q.size(2) / dancers, first_query_frame = frames - query_frames;
+  const auto q5 = q.reshape({batch, heads, dancers, query_frames, dim});
   const auto k5 = k.reshape({batch, heads, dancers, frames, dim});
   const auto v5 = v.reshape({batch, heads, dancers, frames, dim});
   const auto bias = lag_bias_matrix(lag_bias, frames);
   // Padding dancers as keys: (B, C) -> (B, 1, 1, 1, C, 1) over the score layout below.
   const auto key_bias = model::absent_key_bias(present, q.options());
   const auto dancer_bias = key_bias.defined() ? key_bias.view({batch, 1, 1, 1, dancers, 1}) : torch::Tensor();
-  const auto chunk = (frames + kQueryChunks - 1) / kQueryChunks;
+  const auto chunk = (query_frames + kQueryChunks - 1) / kQueryChunks;
   std::vector<torch::Tensor> outputs;
-  for (int64_t first = 0; first < frames; first += chunk) {
-    const auto count = std::min(chunk, frames - first), seen = first + count;
+  for (int64_t first = 0; first < query_frames; first += chunk) {
+    const auto count = std::min(chunk, query_frames - first), seen = first_query_frame + first + count;
     const auto qc = q5.narrow(3, first, count).reshape({batch, heads, dancers * count, dim});
     const auto kc = k5.narrow(3, 0, seen).reshape({batch, heads, dancers * seen, dim});
     const auto vc = v5.narrow(3, 0, seen).reshape({batch, heads, dancers * seen, dim});
     // (B, heads, C, count, C, seen) + (1, heads, 1, count, 1, seen). Out of place: an in-place add
     // on this view would make autograd copy the whole score gradient.
-    const auto chunk_bias = bias.narrow(1, first, count).narrow(2, 0, seen).unsqueeze(0).unsqueeze(2).unsqueeze(4);
+    const auto chunk_bias =
+        bias.narrow(1, first_query_frame + first, count).narrow(2, 0, seen).unsqueeze(0).unsqueeze(2).unsqueeze(4);
     auto scores =
         torch::matmul(qc, kc.transpose(-2, -1)).view({batch, heads, dancers, count, dancers, seen}) + chunk_bias;
     if (dancer_bias.defined()) scores = scores + dancer_bias;
     const auto weights = torch::softmax(scores.view({batch, heads, dancers * count, dancers * seen}), -1);
     outputs.push_back(torch::matmul(weights, vc).view({batch, heads, dancers, count, dim}));
   }
-  return torch::cat(outputs, 3).reshape({batch, heads, dancers * frames, dim});
+  return torch::cat(outputs, 3).reshape({batch, heads, dancers * query_frames, dim});
 }
 
 torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
@@ -172,7 +180,7 @@ torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::T
   if (!fused_kernel_applies(q, k, v, lag_bias)) {
     return causal_trajectory_attention_reference(q, k, v, lag_bias, present, frames);
   }
-  const auto keys = present.defined() ? present : torch::ones({q.size(0), q.size(2) / frames}, torch::kBool);
+  const auto keys = present.defined() ? present : torch::ones({q.size(0), k.size(2) / frames}, torch::kBool);
   return FusedCausalAttention::apply(q, k, v, lag_bias, keys, frames);
 }
 

@@ -15,10 +15,12 @@
 
 namespace troupe::dbn {
 
-// q, k, v: (B, heads, C*T, d), tokens dancer-major (token c*T + t), q already scaled by 1/sqrt(d).
+// k, v: (B, heads, C*T, d), tokens dancer-major (token c*T + t).
+// q: (B, heads, C*Tq, d), already scaled by 1/sqrt(d): the queries of the last Tq <= T frames of
+// every dancer (token c*Tq + t is dancer c at frame T - Tq + t); Tq = T for all of them.
 // lag_bias: (heads, W >= T), entry [h, l] is added at lag l = query frame - key frame.
 // present: (B, C) bool, false for padding dancers, which are never keys; undefined = all real.
-// Returns (B, heads, C*T, d). Differentiable in q, k, v and lag_bias.
+// Returns (B, heads, C*Tq, d). Differentiable in q, k, v and lag_bias.
 torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                           const torch::Tensor& lag_bias, const torch::Tensor& present, int64_t frames);
 

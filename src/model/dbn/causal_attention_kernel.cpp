@@ -107,11 +107,12 @@ TROUPE_INLINE void weighted_values_rows(const HeadKeys& keys, const float* w, in
   }
 }
 
-// Rows d0 .. d0 + kRows - 1 of frame t (tokens d * T + t): scores, softmax, weighted values.
+// Rows d0 .. d0 + kRows - 1 of query frame t (tokens d * frames + t): scores, softmax, weighted values.
 template <int64_t kDim, int64_t kRows>
 TROUPE_INLINE void forward_group(const HeadQueries& queries, const HeadKeys& keys, int64_t t, int64_t d0, float* s,
                                  float* out, float* log_sum_exp) {
-  const int64_t blocks_end = keys.padded(keys.visible(t)), stride = keys.stride();
+  const int64_t key_frame = queries.first_frame + t;
+  const int64_t blocks_end = keys.padded(keys.visible(key_frame)), stride = keys.stride();
   const float* q_rows[kRows];
   float* out_rows[kRows];
   for (int64_t r = 0; r < kRows; ++r) {
@@ -119,7 +120,7 @@ TROUPE_INLINE void forward_group(const HeadQueries& queries, const HeadKeys& key
     q_rows[r] = queries.q + i * kDim;
     out_rows[r] = out + i * kDim;
   }
-  score_rows<kDim, kRows>(keys, q_rows, t, s);
+  score_rows<kDim, kRows>(keys, q_rows, key_frame, s);
   float totals[kRows];
   for (int64_t r = 0; r < kRows; ++r) {
     float* sr = s + r * stride;
@@ -141,7 +142,7 @@ TROUPE_INLINE void forward_rows_any_width(const HeadQueries& queries, const Head
   std::vector<float> scores(static_cast<size_t>(keys.size()));
   float* s = scores.data();
   for (int64_t i = 0; i < queries.tokens; ++i) {
-    const int64_t t = i % queries.frames, n = keys.visible(t);
+    const int64_t t = queries.key_frame(i), n = keys.visible(t);
     score_row<0>(keys, queries.q + i * dim, dim, t, s);
     const float max = max_of(s, n);
     exponentiate(s, n, max);
@@ -181,7 +182,7 @@ TROUPE_INLINE void backward_rows(const HeadQueries& queries, const HeadKeys& key
   const float* v = keys.value_channel(0);
   float *dkt = grad.dkt.data(), *dvt = grad.dvt.data();
   for (int64_t i = 0; i < queries.tokens; ++i) {
-    const int64_t t = i % queries.frames, n = keys.visible(t);
+    const int64_t t = queries.key_frame(i), n = keys.visible(t);
     const float *qi = queries.q + i * dim, *doi = d_out + i * dim;
     score_row<kDim>(keys, qi, dim, t, p);
     exponentiate(p, n, log_sum_exp[i]);

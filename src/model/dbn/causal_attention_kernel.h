@@ -42,10 +42,14 @@ class HeadKeys {
   std::vector<float> kt_, vt_, bias_;
 };
 
-// One (sample, head)'s queries: (tokens, d) rows, token c*T + t, already scaled by 1/sqrt(d).
+// One (sample, head)'s queries: (tokens, d) rows, token c*frames + t, already scaled by
+// 1/sqrt(d). They may be the last `frames` frames of every dancer only (generation needs just
+// the newest predictions): query frame t is key frame first_frame + t.
 struct HeadQueries {
   int64_t frames = 0, dim = 0, tokens = 0;
   const float* q = nullptr;
+  int64_t first_frame = 0;
+  int64_t key_frame(int64_t row) const { return first_frame + row % frames; }
 };
 
 // out (tokens, d) = softmax over the visible keys of q k^T + B, times v; log_sum_exp (tokens)

@@ -84,9 +84,8 @@ torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, con
     const auto known = trajectory.size(2);
     const auto context = std::min(known, c.window);
     const auto start = known - context;
-    const auto predicted =
-        model->forward(trajectory.narrow(2, start, context), song.narrow(1, start, context + c.step));
-    auto chunk = predicted.narrow(2, context - c.step, c.step);
+    auto chunk = model->forward(trajectory.narrow(2, start, context), song.narrow(1, start, context + c.step), {},
+                                c.step);
     if (correct) chunk = correct(trajectory.narrow(2, known - 1, 1), chunk);
     trajectory = torch::cat({trajectory, chunk}, 2);
   }

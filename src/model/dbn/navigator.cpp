@@ -59,10 +59,22 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
   return out_(y.transpose(1, 2).reshape({batch, tokens, -1}));
 }
 
+namespace {
+// (B, C*T, H) dancer-major tokens -> those of every dancer's last `count` frames, (B, C*count, H);
+// a view when count = T.
+torch::Tensor last_frames(const torch::Tensor& tokens, int64_t frames, int64_t count) {
+  const auto batch = tokens.size(0), dancers = tokens.size(1) / frames, hidden = tokens.size(2);
+  return tokens.view({batch, dancers, frames, hidden}).narrow(2, frames - count, count).reshape({batch, -1, hidden});
+}
+}  // namespace
+
 torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
-                                               const torch::Tensor& present) {
+                                               const torch::Tensor& present, int64_t outputs) {
+  const auto count = outputs > 0 ? outputs : frames;
   const auto normed = norm_attention_(tokens);
-  auto h = tokens + dropout_(causal_attention(normed + music, normed, frames, present));
+  // Keys are every frame; queries, the residual and the MLP only the output frames.
+  const auto queries = last_frames(normed + music, frames, count);
+  auto h = last_frames(tokens, frames, count) + dropout_(causal_attention(queries, normed, frames, present));
   return h + dropout_(mlp_->forward(norm_mlp_(h)));
 }
 
@@ -75,7 +87,7 @@ TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {
 }
 
 torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music,
-                                             const torch::Tensor& present) {
+                                             const torch::Tensor& present, int64_t outputs) {
   const auto batch = trajectories.size(0), dancers = trajectories.size(1), frames = trajectories.size(2);
   // P: each dancer's own path through time, (B*C, T, 2) -> (B*C, T, H); batch_first output is not contiguous.
   const auto paths = run_temporal_lstm(lstm_, trajectories.reshape({batch * dancers, frames, 2}));
@@ -87,10 +99,13 @@ torch::Tensor TrajectoryEncoderImpl::forward(const torch::Tensor& trajectories, 
                     .reshape({batch, dancers * frames, hidden});
   const auto token_music =
       music.unsqueeze(1).expand({batch, dancers, frames, hidden}).reshape({batch, dancers * frames, hidden});
-  for (const auto& block : *blocks_) {
-    tokens = block->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, frames, present);
+  // Causality lets the last block compute only the output frames: earlier frames never see them.
+  for (size_t m = 0; m < blocks_->size(); ++m) {
+    const bool last = m + 1 == blocks_->size();
+    tokens = blocks_[m]->as<TrajectoryAttentionImpl>()->forward(tokens, token_music, frames, present,
+                                                                last ? outputs : 0);
   }
-  return norm_out_(tokens).reshape({batch, dancers, frames, hidden});
+  return norm_out_(tokens).reshape({batch, dancers, outputs, hidden});
 }
 
 MlpDecoderImpl::MlpDecoderImpl(const DbnConfig& c) {
@@ -110,7 +125,7 @@ DanceBeatNavigatorImpl::DanceBeatNavigatorImpl(const DbnConfig& config) : config
 }
 
 void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music,
-                                          const torch::Tensor& present) const {
+                                          const torch::Tensor& present, int64_t outputs) const {
   std::ostringstream problem;
   if (trajectories.dim() != 4 || trajectories.size(3) != 2) {
     problem << "trajectories must be (batch, dancers, frames, 2), got " << trajectories.sizes();
@@ -118,6 +133,8 @@ void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, con
     problem << "this model takes 1.." << config_.max_dancers << " dancers, got " << trajectories.size(1);
   } else if (trajectories.size(2) < 1 || trajectories.size(2) > config_.window) {
     problem << "this model takes 1.." << config_.window << " frames per call, got " << trajectories.size(2);
+  } else if (outputs < 0 || outputs > trajectories.size(2)) {
+    problem << "outputs must be 0 (all) or 1.." << trajectories.size(2) << " frames, got " << outputs;
   } else if (music.dim() != 3 || music.size(0) != trajectories.size(0) ||
              music.size(1) != trajectories.size(2) + config_.step || music.size(2) != config_.music_dim) {
     problem << "music must be (batch " << trajectories.size(0) << ", frames + step "
@@ -130,14 +147,16 @@ void DanceBeatNavigatorImpl::check_inputs(const torch::Tensor& trajectories, con
 }
 
 torch::Tensor DanceBeatNavigatorImpl::forward(const torch::Tensor& trajectories, const torch::Tensor& music,
-                                              const torch::Tensor& present) {
-  check_inputs(trajectories, music, present);
+                                              const torch::Tensor& present, int64_t outputs) {
+  check_inputs(trajectories, music, present, outputs);
   const auto batch = trajectories.size(0), dancers = trajectories.size(1), frames = trajectories.size(2);
-  const auto m = music_encoder_(music);                                             // (B, T + step, H)
-  const auto features = trajectory_encoder_(trajectories, m.narrow(1, 0, frames), present);  // (B, C, T, H)
+  const auto count = outputs > 0 ? outputs : frames, first = frames - count;
+  const auto m = music_encoder_(music);  // (B, T + step, H)
+  const auto features = trajectory_encoder_(trajectories, m.narrow(1, 0, frames), present, count);  // (B, C, n, H)
   // The music of the frame being predicted, t + step, for every dancer.
-  const auto target_music = m.narrow(1, config_.step, frames).unsqueeze(1).expand({batch, dancers, frames, m.size(-1)});
-  return decoder_(torch::cat({features, target_music}, -1));  // (B, C, T, 2)
+  const auto target_music =
+      m.narrow(1, config_.step + first, count).unsqueeze(1).expand({batch, dancers, count, m.size(-1)});
+  return decoder_(torch::cat({features, target_music}, -1));  // (B, C, n, 2)
 }
 
 }  // namespace troupe::dbn

@@ -46,9 +46,10 @@ class TrajectoryAttentionImpl : public torch::nn::Module {
   explicit TrajectoryAttentionImpl(const DbnConfig& config);
   // tokens (B, N = C*T, H) dancer-major (token d*T + t), music (B, N, H) the music feature of
   // each token's frame, T frames per dancer, present (B, C) bool (false: a padding dancer, never
-  // a key) or undefined. Returns (B, N, H).
+  // a key) or undefined. Returns the outputs of every dancer's last `outputs` frames (all T when
+  // 0): (B, C*outputs, H), token d*outputs + t.
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
-                        const torch::Tensor& present = {});
+                        const torch::Tensor& present = {}, int64_t outputs = 0);
 
  private:
   torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in, int64_t frames,
@@ -68,9 +69,9 @@ class TrajectoryEncoderImpl : public torch::nn::Module {
  public:
   explicit TrajectoryEncoderImpl(const DbnConfig& config);
   // trajectories (B, C, T, 2), music (B, T, H) encoded music of the input frames, present
-  // (B, C) bool or undefined -> (B, C, T, H)
-  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music,
-                        const torch::Tensor& present = {});
+  // (B, C) bool or undefined -> the features of the last `outputs` frames (B, C, outputs, H).
+  torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music, const torch::Tensor& present,
+                        int64_t outputs);
 
  private:
   torch::nn::LSTM lstm_{nullptr};           // over time, one sequence per (sample, dancer)
@@ -101,14 +102,16 @@ class DanceBeatNavigatorImpl : public torch::nn::Module {
   // Every dancer is predicted, but a real dancer's prediction is the same whatever the padding
   // holds, and the same as without the padding dancers (the LSTM and decoder run per dancer).
   // Returns (B, C, T, 2): output frame t is the predicted position at input frame t + step.
-  // Shape errors throw troupe::Error.
+  // With outputs = n > 0, only the last n of those, (B, C, n, 2), for less work: generation
+  // reads the newest `step` predictions only. Shape errors throw troupe::Error.
   torch::Tensor forward(const torch::Tensor& trajectories, const torch::Tensor& music,
-                        const torch::Tensor& present = {});
+                        const torch::Tensor& present = {}, int64_t outputs = 0);
 
   const DbnConfig& config() const { return config_; }
 
  private:
-  void check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music, const torch::Tensor& present) const;
+  void check_inputs(const torch::Tensor& trajectories, const torch::Tensor& music, const torch::Tensor& present,
+                    int64_t outputs) const;
 
   DbnConfig config_;
   MusicEncoder music_encoder_{nullptr};

@@ -130,6 +130,34 @@ TEST(CausalTrajectoryAttention, GradientsMatchTheLibtorchReference) {
   }
 }
 
+// Queries of the last Tq frames only (what generation reads) give the rows of those frames of
+// the full computation, on both paths, with the same gradients.
+TEST(CausalTrajectoryAttention, QueriesOfTheLastFramesGiveThoseFramesRows) {
+  const Case c{2, 3, 4, 19, 8, 20};
+  const auto in = random_inputs(c, true, 3);
+  const auto last_frames = [&](const torch::Tensor& x, int64_t count) {
+    return x.reshape({c.batch, c.heads, c.dancers, c.frames, c.dim})
+        .narrow(3, c.frames - count, count)
+        .reshape({c.batch, c.heads, c.dancers * count, c.dim});
+  };
+  const auto full = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+  for (int64_t count : {1, 5, 19}) {
+    const auto q = last_frames(in.q, count);
+    const auto fused = causal_trajectory_attention(q, in.k, in.v, in.lag_bias, in.present, c.frames);
+    const auto reference = causal_trajectory_attention_reference(q, in.k, in.v, in.lag_bias, in.present, c.frames);
+    EXPECT_LT(max_difference(fused, last_frames(full, count)), 1e-6) << count;
+    EXPECT_LT(max_difference(reference, last_frames(full, count)), 2e-5) << count;
+    const std::vector<torch::Tensor> wrt = {in.q, in.k, in.v, in.lag_bias};
+    const auto d_out = torch::randn_like(fused);
+    const auto fused_grads = torch::autograd::grad({fused}, wrt, {d_out}, true);
+    const auto reference_grads = torch::autograd::grad({reference}, wrt, {d_out}, true);
+    for (size_t g = 0; g < wrt.size(); ++g) {
+      const double scale = 1.0 + reference_grads[g].abs().max().item<double>();
+      EXPECT_LT(max_difference(fused_grads[g], reference_grads[g]) / scale, 2e-5) << count << " gradient " << g;
+    }
+  }
+}
+
 // Lags beyond the call's length have no gradient, and padding dancers' keys and values none.
 TEST(CausalTrajectoryAttention, UnusedLagsAndPaddingKeysGetNoGradient) {
   const Case c{2, 2, 3, 6, 8, 10};

@@ -157,6 +157,30 @@ TEST(DanceBeatNavigator, IdentityEncodingMakesOutputsDependOnDancerOrder) {
                "without identity codes the model is order-equivariant");
 }
 
+// Generation asks for the newest predictions only: those must be the full call's last frames,
+// with padding dancers too.
+TEST(DanceBeatNavigator, OnlyTheLastOutputsAreTheFullCallsLastFrames) {
+  auto model = tiny_model();
+  model->eval();  // no dropout, so both calls see the same weights
+  const auto& c = model->config();
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : model->named_parameters())
+      if (p.key().find("lag_bias") != std::string::npos) p.value().normal_(0.0, 2.0);
+  }
+  const auto traj = random_trajectories(2, 3, c.window);
+  const auto music = random_music(2, c.window + c.step, c);
+  const auto present = torch::tensor({true, true, true, true, false, true}).view({2, 3});
+  const auto full = model->forward(traj, music, present);
+  for (int64_t outputs : {int64_t{1}, c.step, c.window}) {
+    const auto last = model->forward(traj, music, present, outputs);
+    ASSERT_EQ(last.sizes(), (std::vector<int64_t>{2, 3, outputs, 2}));
+    expect_close(last, full.narrow(2, c.window - outputs, outputs), 1e-5, std::to_string(outputs) + " outputs");
+  }
+  EXPECT_THROW(model->forward(traj, music, present, c.window + 1), Error);
+  EXPECT_THROW(model->forward(traj, music, present, -1), Error);
+}
+
 TEST(DanceBeatNavigator, RejectsInputsOfTheWrongShape) {
   auto model = tiny_model();
   const auto& c = model->config();
