@@ -12,6 +12,7 @@
 
 #include "model/dbn/generate.h"
 #include "model/dbn/losses.h"
+#include "steady_state.h"
 
 namespace {
 using namespace troupe::dbn;
@@ -43,9 +44,9 @@ void BM_DbnForward(benchmark::State& state) {
 }
 BENCHMARK(BM_DbnForward)->Arg(2)->Arg(5)->Unit(benchmark::kMillisecond);
 
-// Forward, loss, backward and AdamW step on a batch of 128 windows, after one untimed step:
-// training runs thousands of steps, and the first one also pays for first-touch allocations
-// and the optimizer's state (about 1.4 s of extra time at C = 2).
+// Forward, loss, backward and AdamW step on a batch of 128 windows, once the heap has stopped
+// growing (steady_state.h: the first steps also pay for first-touch page faults and the
+// optimizer's state).
 void BM_DbnTrainStep(benchmark::State& state) {
   auto model = bench_model();
   const auto& c = model->config();
@@ -61,7 +62,7 @@ void BM_DbnTrainStep(benchmark::State& state) {
     optimizer.step();
     return loss.total.item<float>();
   };
-  train_step();
+  state.counters["warm-up steps"] = troupe::bench::warm_up_until_the_heap_is_steady(train_step);
   for (auto _ : state) benchmark::DoNotOptimize(train_step());
 }
 BENCHMARK(BM_DbnTrainStep)->Arg(2)->Arg(5)->Unit(benchmark::kMillisecond)->Iterations(3);

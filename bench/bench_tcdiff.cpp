@@ -12,6 +12,7 @@
 #include "diffusion/trajectory_diffusion.h"
 #include "model/tcdiff/flops.h"
 #include "synth/dataset.h"
+#include "steady_state.h"
 #include "train/motion_trainer.h"
 
 namespace {
@@ -91,8 +92,8 @@ std::string official_size_cache() {
 }
 
 // One step of `troupe train motion` at the paper config, batch 4: the trainer's own step
-// (forward, all four losses, backward, Adan, EMA update), after one untimed step that also pays
-// for first-touch allocations and the optimizer's state.
+// (forward, all four losses, backward, Adan, EMA update), once the heap has stopped growing
+// (steady_state.h; measured: step 2 still touched 1.2 GB of new pages, step 3 almost none).
 void BM_TrainStepPaper(benchmark::State& state) {
   torch::manual_seed(0);
   const auto cache = data::DatasetCache::open(official_size_cache());
@@ -101,8 +102,9 @@ void BM_TrainStepPaper(benchmark::State& state) {
   train::MotionTrainer trainer(cache, official_size("paper"), options);
   std::mt19937_64 rng(0);
   int64_t step = 0;
-  trainer.train_step(step++, rng);
-  for (auto _ : state) benchmark::DoNotOptimize(trainer.train_step(step++, rng));
+  const auto train_step = [&] { return trainer.train_step(step++, rng); };
+  state.counters["warm-up steps"] = troupe::bench::warm_up_until_the_heap_is_steady(train_step);
+  for (auto _ : state) benchmark::DoNotOptimize(train_step());
 }
 BENCHMARK(BM_TrainStepPaper)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
