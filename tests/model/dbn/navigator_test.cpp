@@ -98,17 +98,20 @@ TEST(DanceBeatNavigator, OutputsAreCausalInTime) {
   EXPECT_GT(max_abs_difference(model->forward(own_frame, music).select(2, cut), out.select(2, cut)), 1e-4);
 }
 
+// The lag bias B starts at zero; tests that check its lookup give it random values.
+void randomize_lag_bias(DanceBeatNavigator& model) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : model->named_parameters())
+    if (p.key().find("lag_bias") != std::string::npos) p.value().normal_(0.0, 2.0);
+}
+
 // The same frames give the same outputs whatever the call's length, with a non-zero bias B (it
 // starts at zero): the attention's chunking by query frame, which depends on the length, and
 // the bias lookup by lag must agree with the full computation.
 TEST(DanceBeatNavigator, ATruncatedCallGivesTheSameOutputs) {
   auto model = tiny_model();
   const auto& c = model->config();
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : model->named_parameters())
-      if (p.key().find("lag_bias") != std::string::npos) p.value().normal_(0.0, 2.0);
-  }
+  randomize_lag_bias(model);
   const auto traj = random_trajectories(2, 3, c.window);
   const auto music = random_music(2, c.window + c.step, c);
   const auto full = model->forward(traj, music);
@@ -163,11 +166,7 @@ TEST(DanceBeatNavigator, OnlyTheLastOutputsAreTheFullCallsLastFrames) {
   auto model = tiny_model();
   model->eval();  // no dropout, so both calls see the same weights
   const auto& c = model->config();
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : model->named_parameters())
-      if (p.key().find("lag_bias") != std::string::npos) p.value().normal_(0.0, 2.0);
-  }
+  randomize_lag_bias(model);
   const auto traj = random_trajectories(2, 3, c.window);
   const auto music = random_music(2, c.window + c.step, c);
   const auto present = torch::tensor({true, true, true, true, false, true}).view({2, 3});
