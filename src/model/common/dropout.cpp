@@ -13,7 +13,7 @@ namespace troupe::model {
 namespace {
 
 // lowbias32 (C. Wellons' integer hash) of the element index mixed with the seed.
-inline uint32_t element_hash(int64_t index, uint32_t seed) {
+TROUPE_INLINE uint32_t element_hash(int64_t index, uint32_t seed) {
   uint32_t x = static_cast<uint32_t>(index) * 0x9E3779B9u ^ static_cast<uint32_t>(index >> 32) * 0x85EBCA6Bu ^ seed;
   x ^= x >> 16;
   x *= 0x7FEB352Du;
@@ -23,10 +23,55 @@ inline uint32_t element_hash(int64_t index, uint32_t seed) {
   return x;
 }
 
+struct MaskParameters {
+  uint32_t seed, threshold;  // element i is kept when hash(seed, i) >= threshold
+  float keep_scale;
+  MaskParameters(double p, uint32_t seed)
+      : seed(seed),
+        threshold(static_cast<uint32_t>(std::ldexp(p, 32))),  // < 2^32 since p < 1
+        keep_scale(static_cast<float>(1.0 / (1.0 - p))) {}
+  TROUPE_INLINE float at(int64_t i) const { return element_hash(i, seed) >= threshold ? keep_scale : 0.0f; }
+};
+
+// The parameters come by value: a float the stores to out might alias would have to be
+// reloaded for every element, and the loop would not vectorise.
 TROUPE_VECTOR_CLONES
-void fill_mask(uint32_t seed, uint32_t threshold, float keep_scale, int64_t begin, int64_t end, float* mask) {
-  for (int64_t i = begin; i < end; ++i) mask[i] = element_hash(i, seed) >= threshold ? keep_scale : 0.0f;
+void fill_mask(const MaskParameters mask, int64_t begin, int64_t end, float* out) {
+  for (int64_t i = begin; i < end; ++i) out[i] = mask.at(i);
 }
+
+TROUPE_VECTOR_CLONES
+void multiply_by_mask(const MaskParameters mask, int64_t begin, int64_t end, const float* x, float* out) {
+  for (int64_t i = begin; i < end; ++i) out[i] = x[i] * mask.at(i);
+}
+
+// x * mask for a contiguous CPU float x, in one pass.
+torch::Tensor times_mask(const torch::Tensor& x, const MaskParameters& mask) {
+  auto out = torch::empty_like(x);
+  const float* in = x.data_ptr<float>();
+  float* data = out.data_ptr<float>();
+  at::parallel_for(0, x.numel(), 1 << 16, [&](int64_t begin, int64_t end) {
+    multiply_by_mask(mask, begin, end, in, data);
+  });
+  return out;
+}
+
+// y = x * mask without a mask tensor: the backward pass regenerates the mask from the seed
+// (dy/dx = mask) instead of keeping one as large as x (72 MB for a paper-size batch of
+// attention weights).
+class SeededDropout : public torch::autograd::Function<SeededDropout> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double p, int64_t seed) {
+    ctx->saved_data["p"] = p;
+    ctx->saved_data["seed"] = seed;
+    return times_mask(x.contiguous(), MaskParameters(p, static_cast<uint32_t>(seed)));
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad_outputs) {
+    const MaskParameters mask(ctx->saved_data["p"].toDouble(), static_cast<uint32_t>(ctx->saved_data["seed"].toInt()));
+    return {times_mask(grad_outputs[0].contiguous(), mask), torch::Tensor(), torch::Tensor()};
+  }
+};
 
 }  // namespace
 
@@ -42,18 +87,22 @@ torch::Tensor DropoutImpl::forward(const torch::Tensor& x) {
   if (!is_training() || p_ == 0.0) return x;
   if (!x.device().is_cpu()) return torch::dropout(x, p_, true);  // GPUs draw masks fast already
   const auto seed = static_cast<uint32_t>(torch::randint(int64_t{1} << 32, {1}, torch::kLong).item<int64_t>());
-  return x * dropout_mask(x, p_, seed).to(x.device(), x.scalar_type());
+  return apply_dropout(x, p_, seed);
 }
 
 torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed) {
   auto mask = torch::empty(x.sizes(), torch::kFloat);
-  const auto threshold = static_cast<uint32_t>(std::ldexp(p, 32));  // < 2^32 since p < 1
-  const auto keep_scale = static_cast<float>(1.0 / (1.0 - p));
+  const MaskParameters parameters(p, seed);
   float* data = mask.data_ptr<float>();
   at::parallel_for(0, mask.numel(), 1 << 16, [&](int64_t begin, int64_t end) {
-    fill_mask(seed, threshold, keep_scale, begin, end, data);
+    fill_mask(parameters, begin, end, data);
   });
   return mask;
+}
+
+torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed) {
+  if (x.scalar_type() == torch::kFloat) return SeededDropout::apply(x, p, static_cast<int64_t>(seed));
+  return x * dropout_mask(x, p, seed).to(x.scalar_type());
 }
 
 }  // namespace troupe::model

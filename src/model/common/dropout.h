@@ -24,4 +24,9 @@ TORCH_MODULE(Dropout);
 // The mask itself: (shape of x) with 0 where dropped and 1 / (1 - p) where kept. 0 <= p < 1.
 torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed);
 
+// x * dropout_mask(x, p, seed) for a CPU tensor x, differentiable in x. For float32 the product
+// is made in one pass and the backward pass regenerates the mask from the seed, so no tensor as
+// large as x is kept for it.
+torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed);
+
 }  // namespace troupe::model

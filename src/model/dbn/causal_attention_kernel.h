@@ -1,7 +1,8 @@
 #pragma once
 // The fused CPU kernel behind causal_trajectory_attention (causal_attention.h), on plain float
-// arrays. One call handles one (sample, head): one query row at a time, its scores against the
-// keys it may see live in a small buffer, never as an (N, N) matrix, and the backward pass
+// arrays. One call handles one (sample, head): the forward pass takes the queries of one frame
+// together (they see the same keys), the backward pass one query at a time; their scores against
+// the keys they may see live in a small buffer, never as an (N, N) matrix, and the backward pass
 // recomputes them. Torch-free, so that it compiles with the flags that let its loops vectorise.
 #include <cstddef>
 #include <cstdint>

@@ -12,8 +12,9 @@ namespace {
 
 using namespace model::vector_math;
 
-// Queries per task: 256 rows of 750 scores (768 KB) stay in this machine's L2 cache between the
-// two products, and a paper-size self-attention still splits into 48 tasks for the threads.
+// Queries per task. Of 32, 64, 128 and 256 rows, 256 was the fastest for a paper-size guided
+// self-attention, (2, 8, 750, 64): 14.7-15.9 ms against 19.5-22.4 ms for the libtorch version on
+// 2 threads (768 KB of scores per task); it still splits into 48 tasks for the threads.
 constexpr int64_t kQueryBlock = 256;
 
 // Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place; bias (n) or null.
@@ -40,6 +41,13 @@ void rotate_row(const float* x, const float* c, const float* s, int64_t dim, flo
   }
 }
 
+// The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
+// dispatcher's select and narrow, which took ~6 ms of a guided paper-size forward (~400 ms).
+torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
+  const auto offset = b * t.stride(0) + h * t.stride(1) + first * t.stride(2);
+  return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
+}
+
 }  // namespace
 
 bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors) {
@@ -50,14 +58,6 @@ bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors
   return true;
 }
 
-namespace {
-// The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides: a view made without
-// the dispatcher's indexing operations, which cost more than a small task's products here.
-torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
-  const auto offset = b * t.stride(0) + h * t.stride(1) + first * t.stride(2);
-  return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
-}
-}  // namespace
 
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias) {

@@ -63,6 +63,20 @@ TEST(Dropout, IsTheIdentityInEvalModeAndDifferentiableInTraining) {
   EXPECT_TRUE(torch::all((grad == 0) | (grad == 2.0f)).item<bool>());
 }
 
+// The float32 path multiplies without a mask tensor and regenerates the mask for the gradient:
+// the same numbers as x * mask, for a non-contiguous x too.
+TEST(Dropout, AppliedWithoutAMaskTensorGivesXTimesTheMask) {
+  const auto x = torch::randn({70, 90}).t().requires_grad_();
+  const auto mask = dropout_mask(x.detach().contiguous(), 0.3, 99);
+  const auto y = apply_dropout(x, 0.3, 99);
+  EXPECT_TRUE(torch::equal(y, x.detach() * mask));
+  const auto w = torch::randn({90, 70});
+  const auto grad = torch::autograd::grad({(y * w).sum()}, {x})[0];
+  EXPECT_TRUE(torch::equal(grad, w * mask));
+  const auto y16 = apply_dropout(x.detach().to(torch::kBFloat16), 0.3, 99);  // the mask path
+  EXPECT_TRUE(torch::equal(y16, x.detach().to(torch::kBFloat16) * mask.to(torch::kBFloat16)));
+}
+
 TEST(Dropout, ProbabilityOutsideZeroToOneIsAnError) {
   EXPECT_THROW(Dropout(1.0), Error);
   EXPECT_THROW(Dropout(-0.1), Error);
