@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "model/tcdiff/inference_kernels.h"
+#include "model/tcdiff/cpu_kernels.h"
 
 namespace troupe::tcdiff {
 namespace nn = torch::nn;
@@ -15,7 +15,7 @@ Rotary Rotary::at_positions(const torch::Tensor& positions, int64_t head_dim) {
 }
 
 torch::Tensor Rotary::apply(const torch::Tensor& x) const {
-  if (inference_kernels_apply({&x, &cos, &sin}) && x.stride(3) == 1) return rotate_pairs(x, cos, sin);
+  if (cpu_float32({&x, &cos, &sin})) return rotate_pairs(x, cos, sin);
   // rotate_half pairs channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}).
   const auto pairs = x.unflatten(-1, {x.size(-1) / 2, 2});
   const auto rotated = torch::stack({-pairs.select(-1, 1), pairs.select(-1, 0)}, -1).flatten(-2);
@@ -66,7 +66,7 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
   // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
   // Sampling on the CPU (no gradients, no dropout) never materialises the scores.
-  if (!is_training() && inference_kernels_apply({&q, &k, &v})) {
+  if (!torch::GradMode::is_enabled() && !is_training() && cpu_float32({&q, &k, &v})) {
     return to_out_(blocked_attention(q * scale, k, v, key_bias));
   }
   auto scores = torch::matmul(q * scale, k.transpose(-1, -2));  // (B, h, Lq, Lk)

@@ -57,6 +57,22 @@ TEST(MultiHeadAttention, EqualsTheTextbookFormulaOnEveryPath) {
   expect_textbook_attention(32, 4, 300, 270);
 }
 
+// Float32 rotates in one pass (model/tcdiff/cpu_kernels.h); float64 takes the libtorch
+// operations. Both must give the same rotation and the same gradient, for the transposed view
+// the attention passes in.
+TEST(Rotary, OnePassRotationAndItsGradientEqualTheOperations) {
+  torch::manual_seed(6);
+  const auto rotary = Rotary::at_positions(torch::arange(7), 8);
+  const auto base = torch::randn({2, 7, 3, 8}, torch::kFloat64);
+  const auto x64 = base.clone().requires_grad_(), x32 = base.to(torch::kFloat32).requires_grad_();
+  const auto y64 = rotary.apply(x64.transpose(1, 2)), y32 = rotary.apply(x32.transpose(1, 2));
+  EXPECT_LT((y32.to(torch::kFloat64) - y64).abs().max().item<double>(), 1e-6);
+  const auto w = torch::randn({2, 3, 7, 8}, torch::kFloat64);
+  const auto g64 = torch::autograd::grad({(y64 * w).sum()}, {x64})[0];
+  const auto g32 = torch::autograd::grad({(y32 * w.to(torch::kFloat32)).sum()}, {x32})[0];
+  EXPECT_LT((g32.to(torch::kFloat64) - g64).abs().max().item<double>(), 1e-5);
+}
+
 TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {
   torch::manual_seed(5);
   LayerNormFp32 norm(torch::nn::LayerNormOptions({16}));

@@ -1,13 +1,13 @@
 #pragma once
-// Sampling fast paths of the denoiser's layers on the CPU: float32, gradients off. Each computes
-// exactly what the layer's libtorch operations compute (layers.h), in fewer passes over memory;
-// training, other devices and other dtypes keep the operations.
+// CPU fast paths of the denoiser's layers (layers.h) for float32 tensors. Each computes what the
+// layer's libtorch operations compute, in fewer passes over memory; other devices and dtypes
+// keep the operations.
 #include <torch/torch.h>
 
 namespace troupe::tcdiff {
 
-// Whether the fast paths below compute a call on these tensors: CPU float32, gradients off.
-bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors);
+// Whether all these tensors are CPU float32, the tensors the fast paths below take.
+bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
 
 // Attention, one block of queries at a time:
 //
@@ -17,15 +17,17 @@ bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors
 // 150 frames = 750 tokens, 8 heads, both guidance branches) that is 36 MB per self-attention,
 // written and read three times from main memory. Here each task scores a block of queries into
 // a buffer that stays in the core's cache, applies the softmax in place with a vectorised exp,
-// and multiplies by v, so no score tensor is ever allocated.
+// and multiplies by v, so no score tensor is ever allocated. Sampling only: no gradients, no
+// dropout.
 // q (B, heads, Lq, d) already scaled, k and v (B, heads, Lk, d), key_bias (B, Lk) added to every
 // query's scores (0 or -inf) or undefined -> (B, Lq, heads * d), the heads side by side.
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias);
 
-// Rotary positions in one pass: x (B, heads, L, d) with unit channel stride, cos and sin (L, d)
-// contiguous -> x * cos + rotate_half(x) * sin, contiguous, where rotate_half pairs channels
-// (2i, 2i+1) -> (-x_{2i+1}, x_{2i}) (Rotary::apply).
+// Rotary positions in one pass: x (B, heads, L, d), cos and sin (L, d) -> x * cos +
+// rotate_half(x) * sin, contiguous, where rotate_half pairs channels (2i, 2i+1) ->
+// (-x_{2i+1}, x_{2i}) (Rotary::apply). Differentiable in x: the gradient is the inverse
+// rotation of the output gradient, again one pass.
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin);
 
 }  // namespace troupe::tcdiff

@@ -1,4 +1,4 @@
-#include "model/tcdiff/inference_kernels.h"
+#include "model/tcdiff/cpu_kernels.h"
 
 #include <ATen/Parallel.h>
 
@@ -50,8 +50,7 @@ torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t fi
 
 }  // namespace
 
-bool inference_kernels_apply(std::initializer_list<const torch::Tensor*> tensors) {
-  if (torch::GradMode::is_enabled()) return false;
+bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
   for (const auto* t : tensors) {
     if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
   }
@@ -83,8 +82,9 @@ torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, 
   return out.flatten(2);
 }
 
-torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
-  TORCH_CHECK(x.stride(3) == 1 && cos.is_contiguous() && sin.is_contiguous(), "rotate_pairs: layout");
+namespace {
+// x (B, heads, L, d) with unit channel stride -> x * cos + rotate_half(x) * sin, contiguous.
+torch::Tensor rotate_each_pair(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
   const int64_t heads = x.size(1), length = x.size(2), dim = x.size(3);
   auto out = torch::empty(x.sizes(), x.options());
   const float *x_data = x.data_ptr<float>(), *cos_data = cos.data_ptr<float>(), *sin_data = sin.data_ptr<float>();
@@ -97,6 +97,27 @@ torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, con
     }
   });
   return out;
+}
+
+// Each pair (x_2i, x_2i+1) turns by its angle; the gradient turns back by the same angle,
+// i.e. rotates with -sin.
+class RotatePairs : public torch::autograd::Function<RotatePairs> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                               const torch::Tensor& cos, const torch::Tensor& sin) {
+    ctx->save_for_backward({cos, sin});
+    return rotate_each_pair(x.stride(3) == 1 ? x : x.contiguous(), cos, sin);
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad_outputs) {
+    const auto saved = ctx->get_saved_variables();
+    return {rotate_each_pair(grad_outputs[0].contiguous(), saved[0], -saved[1]), torch::Tensor(), torch::Tensor()};
+  }
+};
+}  // namespace
+
+torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
+  return RotatePairs::apply(x, cos.contiguous(), sin.contiguous());
 }
 
 }  // namespace troupe::tcdiff
