@@ -64,7 +64,9 @@ namespace {
 // a view when count = T.
 torch::Tensor last_frames(const torch::Tensor& tokens, int64_t frames, int64_t count) {
   const auto batch = tokens.size(0), dancers = tokens.size(1) / frames, hidden = tokens.size(2);
-  return tokens.view({batch, dancers, frames, hidden}).narrow(2, frames - count, count).reshape({batch, -1, hidden});
+  return tokens.reshape({batch, dancers, frames, hidden})
+      .narrow(2, frames - count, count)
+      .reshape({batch, -1, hidden});
 }
 }  // namespace
 
