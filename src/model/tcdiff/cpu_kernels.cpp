@@ -48,41 +48,6 @@ torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t fi
   return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
 }
 
-}  // namespace
-
-bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
-  for (const auto* t : tensors) {
-    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
-  }
-  return true;
-}
-
-
-torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                                const torch::Tensor& key_bias) {
-  const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
-  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::Tensor();
-  auto out = torch::empty({batch, queries, heads, dim}, q.options());
-  const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
-  const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
-  at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
-    for (int64_t task = begin; task < end; ++task) {
-      const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
-      const int64_t rows = std::min(kQueryBlock, queries - first);
-      auto scores = torch::from_blob(buffer.data(), {rows, keys}, q.options());
-      // The products run on this task's thread: BLAS does not start threads of its own inside
-      // a parallel region.
-      at::mm_out(scores, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
-      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias.data_ptr<float>() + b * keys : nullptr);
-      auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
-      at::mm_out(rows_out, scores, matrix_at(v, b, h, 0, keys, dim));
-    }
-  });
-  return out.flatten(2);
-}
-
-namespace {
 // x (B, heads, L, d) with unit channel stride -> x * cos + rotate_half(x) * sin, contiguous.
 torch::Tensor rotate_each_pair(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
   const int64_t heads = x.size(1), length = x.size(2), dim = x.size(3);
@@ -115,6 +80,38 @@ class RotatePairs : public torch::autograd::Function<RotatePairs> {
   }
 };
 }  // namespace
+
+bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
+  for (const auto* t : tensors) {
+    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
+  }
+  return true;
+}
+
+torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                                const torch::Tensor& key_bias) {
+  const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
+  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::Tensor();
+  auto out = torch::empty({batch, queries, heads, dim}, q.options());
+  const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
+  const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
+  at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
+    std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
+      const int64_t rows = std::min(kQueryBlock, queries - first);
+      auto scores = torch::from_blob(buffer.data(), {rows, keys}, q.options());
+      // The products run on this task's thread: BLAS does not start threads of its own inside
+      // a parallel region.
+      at::mm_out(scores, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
+      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias.data_ptr<float>() + b * keys : nullptr);
+      auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
+      at::mm_out(rows_out, scores, matrix_at(v, b, h, 0, keys, dim));
+    }
+  });
+  return out.flatten(2);
+}
+
 
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
   return RotatePairs::apply(x, cos.contiguous(), sin.contiguous());
