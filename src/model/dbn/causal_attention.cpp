@@ -45,21 +45,36 @@ torch::Tensor reversed_bias_of(const torch::Tensor& lag_bias, int64_t frames) {
   return lag_bias.narrow(1, 0, frames).flip({1}).contiguous();
 }
 
-// HeadKeys' layout back to (tokens, d) rows for dk and dv, and per frame lag for B (reversed).
-void scatter_key_gradients(const kernel::HeadKeys& keys, const kernel::HeadGradients& grad, int64_t dim, float* dk,
-                           float* dv, float* d_reversed_bias) {
+// The kernel reads and writes (B, heads, N, d) tensors whose memory is (B, N, heads, d): the
+// layout the linear layers produce and consume, so that splitting and merging heads needs no
+// copies. Returns x in that layout, x itself when it is in it already.
+torch::Tensor token_major(const torch::Tensor& x) { return x.transpose(1, 2).contiguous().transpose(1, 2); }
+
+torch::Tensor empty_token_major(const torch::Tensor& like) {
+  return torch::empty({like.size(0), like.size(2), like.size(1), like.size(3)}, like.options()).transpose(1, 2);
+}
+
+// HeadKeys' layout back to token rows for dk and dv, and per frame lag for B (reversed).
+void scatter_key_gradients(const kernel::HeadKeys& keys, const kernel::HeadGradients& grad, int64_t dim,
+                           int64_t row_stride, float* dk, float* dv, float* d_reversed_bias) {
   for (int64_t j = 0; j < keys.size(); ++j) {
     const int64_t token = keys.token_of(j);
     for (int64_t c = 0; c < dim; ++c) {
-      dk[token * dim + c] = grad.dkt[static_cast<size_t>(c * keys.size() + j)];
-      dv[token * dim + c] = grad.dvt[static_cast<size_t>(c * keys.size() + j)];
+      dk[token * row_stride + c] = grad.dkt[static_cast<size_t>(c * keys.size() + j)];
+      dv[token * row_stride + c] = grad.dvt[static_cast<size_t>(c * keys.size() + j)];
     }
     d_reversed_bias[keys.frame_of(j)] += grad.d_bias[static_cast<size_t>(j)];
   }
 }
 
-// Runs `work(task, queries, keys)` for every (sample, head) task in parallel. q may hold the last
-// frames of every dancer only (causal_trajectory_attention).
+// Where one (sample, head) task's rows start in token-major tensors of the queries' shape (q, out,
+// d_out, dq) and of the keys' (k, v, dk, dv).
+struct TaskOffsets {
+  int64_t queries = 0, keys = 0;
+};
+
+// Runs `work(task, offsets, queries, keys)` for every (sample, head) task in parallel; q, k and v
+// are token major. q may hold the last frames of every dancer only (causal_trajectory_attention).
 template <typename Work>
 void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                    const torch::Tensor& reversed_bias, const std::vector<std::vector<int64_t>>& key_dancers,
@@ -68,14 +83,17 @@ void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::
   const int64_t query_frames = query_tokens / (key_tokens / frames);
   const float *q_data = q.data_ptr<float>(), *k_data = k.data_ptr<float>(), *v_data = v.data_ptr<float>();
   const float* bias_data = reversed_bias.data_ptr<float>();
+  const int64_t row_stride = heads * dim;
   at::parallel_for(0, q.size(0) * heads, 1, [&](int64_t begin, int64_t end) {
     for (int64_t task = begin; task < end; ++task) {
-      const int64_t key_offset = task * key_tokens * dim;
-      const kernel::HeadKeys keys(k_data + key_offset, v_data + key_offset, bias_data + (task % heads) * frames,
-                                  key_dancers[static_cast<size_t>(task / heads)], frames, dim);
-      work(task,
-           kernel::HeadQueries{query_frames, dim, query_tokens, q_data + task * query_tokens * dim,
-                               frames - query_frames},
+      const int64_t sample = task / heads, head = task % heads;
+      const TaskOffsets offsets{sample * query_tokens * row_stride + head * dim,
+                                sample * key_tokens * row_stride + head * dim};
+      const kernel::HeadKeys keys(k_data + offsets.keys, v_data + offsets.keys, bias_data + head * frames,
+                                  key_dancers[static_cast<size_t>(sample)], frames, dim, row_stride);
+      work(task, offsets,
+           kernel::HeadQueries{query_frames, dim, query_tokens, q_data + offsets.queries, frames - query_frames,
+                               row_stride},
            keys);
     }
   });
@@ -86,15 +104,16 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q_in,
                                const torch::Tensor& k_in, const torch::Tensor& v_in, const torch::Tensor& lag_bias,
                                const torch::Tensor& present, int64_t frames) {
-    const auto q = q_in.contiguous(), k = k_in.contiguous(), v = v_in.contiguous();
+    const auto q = token_major(q_in), k = token_major(k_in), v = token_major(v_in);
     const auto reversed_bias = reversed_bias_of(lag_bias, frames);
-    auto out = torch::empty_like(q);
+    auto out = empty_token_major(q);
     auto log_sum_exp = torch::empty({q.size(0), q.size(1), q.size(2)}, q.options());
-    const int64_t tokens = q.size(2), dim = q.size(3);
+    const int64_t tokens = q.size(2);
     float *out_data = out.data_ptr<float>(), *lse_data = log_sum_exp.data_ptr<float>();
     for_each_head(q, k, v, reversed_bias, key_dancers_of(present), frames,
-                  [&](int64_t task, const kernel::HeadQueries& queries, const kernel::HeadKeys& keys) {
-                    kernel::attention_forward(queries, keys, out_data + task * tokens * dim, lse_data + task * tokens);
+                  [&](int64_t task, const TaskOffsets& offsets, const kernel::HeadQueries& queries,
+                      const kernel::HeadKeys& keys) {
+                    kernel::attention_forward(queries, keys, out_data + offsets.queries, lse_data + task * tokens);
                   });
     ctx->save_for_backward({q, k, v, reversed_bias, out, log_sum_exp, present});
     ctx->saved_data["frames"] = frames;
@@ -108,24 +127,24 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
     const auto &q = saved[0], &k = saved[1], &v = saved[2], &reversed_bias = saved[3], &out = saved[4],
                &log_sum_exp = saved[5], &present = saved[6];
     const int64_t frames = ctx->saved_data["frames"].toInt(), window = ctx->saved_data["window"].toInt();
-    const auto d_out = grad_outputs[0].contiguous();
-    const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), key_tokens = k.size(2), dim = q.size(3);
+    const auto d_out = token_major(grad_outputs[0]);
+    const int64_t batch = q.size(0), heads = q.size(1), tokens = q.size(2), dim = q.size(3);
     // Padding dancers' keys and values get no gradient, so dk and dv start at zero.
-    auto dq = torch::empty_like(q), dk = torch::zeros_like(k), dv = torch::zeros_like(v);
+    auto dq = empty_token_major(q), dk = empty_token_major(k).zero_(), dv = empty_token_major(v).zero_();
     auto d_reversed_bias = torch::zeros({batch, heads, frames}, q.options());  // per task, summed below
     const float *out_data = out.data_ptr<float>(), *lse_data = log_sum_exp.data_ptr<float>(),
                 *d_out_data = d_out.data_ptr<float>();
     float *dq_data = dq.data_ptr<float>(), *dk_data = dk.data_ptr<float>(), *dv_data = dv.data_ptr<float>(),
           *db_data = d_reversed_bias.data_ptr<float>();
     for_each_head(q, k, v, reversed_bias, key_dancers_of(present), frames,
-                  [&](int64_t task, const kernel::HeadQueries& queries, const kernel::HeadKeys& keys) {
-                    const int64_t offset = task * tokens * dim, key_offset = task * key_tokens * dim;
+                  [&](int64_t task, const TaskOffsets& offsets, const kernel::HeadQueries& queries,
+                      const kernel::HeadKeys& keys) {
                     kernel::HeadGradients grad(keys, dim);
-                    grad.dq = dq_data + offset;
-                    kernel::attention_backward(queries, keys, out_data + offset, lse_data + task * tokens,
-                                               d_out_data + offset, grad);
-                    scatter_key_gradients(keys, grad, dim, dk_data + key_offset, dv_data + key_offset,
-                                          db_data + task * frames);
+                    grad.dq = dq_data + offsets.queries;
+                    kernel::attention_backward(queries, keys, out_data + offsets.queries, lse_data + task * tokens,
+                                               d_out_data + offsets.queries, grad);
+                    scatter_key_gradients(keys, grad, dim, queries.row_stride, dk_data + offsets.keys,
+                                          dv_data + offsets.keys, db_data + task * frames);
                   });
     auto d_lag_bias = torch::zeros({heads, window}, q.options());
     d_lag_bias.narrow(1, 0, frames).copy_(d_reversed_bias.sum(0).flip({1}));

@@ -63,24 +63,52 @@ TROUPE_INLINE float lane_sum(Lanes v) {
   return sum;
 }
 
+TROUPE_INLINE Lanes max_lanes(Lanes a, Lanes b) { return a > b ? a : b; }
+
+TROUPE_INLINE float lane_max(Lanes v) {
+  float max = v[0];
+  for (int64_t b = 1; b < kLanes; ++b) max = std::max(max, v[b]);
+  return max;
+}
+
 // s[r * stride + j] = B[t - frame of j] + q_r . k_j for the group's rows r over the keys visible
-// at t; the padding keys of the last block get -inf, so that they weigh nothing.
+// at t, and each row's maximum (the softmax's shift) in the same pass; the padding keys of the
+// last block get -inf, so that they weigh nothing.
 template <int64_t kDim, int64_t kRows>
-TROUPE_INLINE void score_rows(const HeadKeys& keys, const float* const* q_rows, int64_t t, float* s) {
+TROUPE_INLINE void score_rows(const HeadKeys& keys, const float* const* q_rows, int64_t t, float* s, float* maxima) {
   const int64_t n = keys.visible(t), blocks_end = keys.padded(n), stride = keys.stride();
   const float* bias = keys.bias_for(t);
+  constexpr float kMinusInfinity = -std::numeric_limits<float>::infinity();
+  Lanes padding;  // added to the last block's scores
+  for (int64_t b = 0; b < kLanes; ++b) padding[b] = n % kLanes == 0 || b < n % kLanes ? 0.0f : kMinusInfinity;
+  Lanes row_max[kRows];
+  for (int64_t r = 0; r < kRows; ++r) row_max[r] = Lanes{} + kMinusInfinity;
   for (int64_t j = 0; j < blocks_end; j += kLanes) {
     Lanes score[kRows];
-    for (int64_t r = 0; r < kRows; ++r) score[r] = load_lanes(bias + j);
+    const Lanes start = j + kLanes < blocks_end ? load_lanes(bias + j) : load_lanes(bias + j) + padding;
+    for (int64_t r = 0; r < kRows; ++r) score[r] = start;
     for (int64_t c = 0; c < kDim; ++c) {
       const Lanes kc = load_lanes(keys.key_channel(c) + j);
       for (int64_t r = 0; r < kRows; ++r) score[r] += q_rows[r][c] * kc;
     }
-    for (int64_t r = 0; r < kRows; ++r) std::memcpy(s + r * stride + j, &score[r], sizeof(Lanes));
+    for (int64_t r = 0; r < kRows; ++r) {
+      row_max[r] = max_lanes(row_max[r], score[r]);
+      std::memcpy(s + r * stride + j, &score[r], sizeof(Lanes));
+    }
   }
-  for (int64_t r = 0; r < kRows; ++r) {
-    std::fill(s + r * stride + n, s + r * stride + blocks_end, -std::numeric_limits<float>::infinity());
+  for (int64_t r = 0; r < kRows; ++r) maxima[r] = lane_max(row_max[r]);
+}
+
+// x -> e^(x - shift) over whole blocks of a row, in place; returns their sum.
+TROUPE_INLINE float exponentiate_blocks(float* s, int64_t blocks_end, float shift) {
+  Lanes total = {};
+  for (int64_t j = 0; j < blocks_end; j += kLanes) {
+    Lanes e = load_lanes(s + j);
+    for (int64_t b = 0; b < kLanes; ++b) e[b] = exp_nonpositive(e[b] - shift);
+    total += e;
+    std::memcpy(s + j, &e, sizeof e);
   }
+  return lane_sum(total);
 }
 
 // out_r[c] = sum_j w[r * stride + j] v_j[c] over the padded blocks, for the group's rows r,
@@ -117,17 +145,14 @@ TROUPE_INLINE void forward_group(const HeadQueries& queries, const HeadKeys& key
   float* out_rows[kRows];
   for (int64_t r = 0; r < kRows; ++r) {
     const int64_t i = (d0 + r) * queries.frames + t;
-    q_rows[r] = queries.q + i * kDim;
-    out_rows[r] = out + i * kDim;
+    q_rows[r] = queries.q + i * queries.row_stride;
+    out_rows[r] = out + i * queries.row_stride;
   }
-  score_rows<kDim, kRows>(keys, q_rows, key_frame, s);
-  float totals[kRows];
+  float maxima[kRows], totals[kRows];
+  score_rows<kDim, kRows>(keys, q_rows, key_frame, s, maxima);
   for (int64_t r = 0; r < kRows; ++r) {
-    float* sr = s + r * stride;
-    const float max = max_of(sr, blocks_end);
-    exponentiate(sr, blocks_end, max);  // the padding's -inf becomes exactly 0
-    totals[r] = sum_of(sr, blocks_end);
-    log_sum_exp[(d0 + r) * queries.frames + t] = max + std::log(totals[r]);
+    totals[r] = exponentiate_blocks(s + r * stride, blocks_end, maxima[r]);  // the padding's -inf becomes 0
+    log_sum_exp[(d0 + r) * queries.frames + t] = maxima[r] + std::log(totals[r]);
   }
   weighted_values_rows<kDim, kRows>(keys, s, blocks_end, out_rows);
   for (int64_t r = 0; r < kRows; ++r) {
@@ -143,12 +168,12 @@ TROUPE_INLINE void forward_rows_any_width(const HeadQueries& queries, const Head
   float* s = scores.data();
   for (int64_t i = 0; i < queries.tokens; ++i) {
     const int64_t t = queries.key_frame(i), n = keys.visible(t);
-    score_row<0>(keys, queries.q + i * dim, dim, t, s);
+    score_row<0>(keys, queries.q + i * queries.row_stride, dim, t, s);
     const float max = max_of(s, n);
     exponentiate(s, n, max);
     const float total = sum_of(s, n);
     log_sum_exp[i] = max + std::log(total);
-    float* oi = out + i * dim;
+    float* oi = out + i * queries.row_stride;
     weighted_channel_sums(s, keys.value_channel(0), keys.stride(), n, dim, oi);
     for (int64_t c = 0; c < dim; ++c) oi[c] /= total;
   }
@@ -183,10 +208,11 @@ TROUPE_INLINE void backward_rows(const HeadQueries& queries, const HeadKeys& key
   float *dkt = grad.dkt.data(), *dvt = grad.dvt.data();
   for (int64_t i = 0; i < queries.tokens; ++i) {
     const int64_t t = queries.key_frame(i), n = keys.visible(t);
-    const float *qi = queries.q + i * dim, *doi = d_out + i * dim;
+    const int64_t row = i * queries.row_stride;
+    const float *qi = queries.q + row, *doi = d_out + row;
     score_row<kDim>(keys, qi, dim, t, p);
     exponentiate(p, n, log_sum_exp[i]);
-    const float d_out_dot_out = dot(doi, out + i * dim, dim);
+    const float d_out_dot_out = dot(doi, out + row, dim);
     for (int64_t j = 0; j < n; ++j) {
       float dp = 0.0f;
       for (int64_t c = 0; c < dim; ++c) dp += doi[c] * v[c * keys.stride() + j];
@@ -197,14 +223,14 @@ TROUPE_INLINE void backward_rows(const HeadQueries& queries, const HeadKeys& key
     for (int64_t c = 0; c < dim; ++c) axpy(qi[c], ds, dkt + c * size, n);
     // The visible keys' bias entries are the last n of the layout (see HeadKeys::bias_for).
     axpy(1.0f, ds, grad.d_bias.data() + (size - n), n);
-    weighted_channel_sums(ds, keys.key_channel(0), keys.stride(), n, dim, grad.dq + i * dim);
+    weighted_channel_sums(ds, keys.key_channel(0), keys.stride(), n, dim, grad.dq + row);
   }
 }
 
 }  // namespace
 
 HeadKeys::HeadKeys(const float* k, const float* v, const float* reversed_bias,
-                   const std::vector<int64_t>& key_dancers, int64_t frames, int64_t dim)
+                   const std::vector<int64_t>& key_dancers, int64_t frames, int64_t dim, int64_t row_stride)
     : frames_(frames),
       dancers_(static_cast<int64_t>(key_dancers.size())),
       size_(frames * dancers_),
@@ -216,8 +242,8 @@ HeadKeys::HeadKeys(const float* k, const float* v, const float* reversed_bias,
   for (int64_t j = 0; j < size_; ++j) {
     const int64_t token = token_of(j);
     for (int64_t c = 0; c < dim; ++c) {
-      kt_[static_cast<size_t>(c * stride_ + j)] = k[token * dim + c];
-      vt_[static_cast<size_t>(c * stride_ + j)] = v[token * dim + c];
+      kt_[static_cast<size_t>(c * stride_ + j)] = k[token * row_stride + c];
+      vt_[static_cast<size_t>(c * stride_ + j)] = v[token * row_stride + c];
     }
     bias_[static_cast<size_t>(j)] = reversed_bias[frame_of(j)];
   }

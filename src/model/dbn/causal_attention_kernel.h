@@ -19,10 +19,11 @@ constexpr int64_t kKeyBlock = 16;
 
 class HeadKeys {
  public:
-  // k, v: (tokens, d) rows, token c*T + t; reversed_bias (T): [T - 1 - l] = B[h, l];
-  // key_dancers: the real dancers, ascending.
+  // k, v: one row of d channels per token c*T + t, rows row_stride floats apart (d when the
+  // head's rows are packed, heads * d when they interleave with the other heads');
+  // reversed_bias (T): [T - 1 - l] = B[h, l]; key_dancers: the real dancers, ascending.
   HeadKeys(const float* k, const float* v, const float* reversed_bias, const std::vector<int64_t>& key_dancers,
-           int64_t frames, int64_t dim);
+           int64_t frames, int64_t dim, int64_t row_stride);
 
   int64_t size() const { return size_; }
   int64_t stride() const { return stride_; }  // of the channel rows: size() rounded up to whole blocks
@@ -33,7 +34,7 @@ class HeadKeys {
   const float* value_channel(int64_t c) const { return vt_.data() + c * stride_; }
   // B at lag t - m for each visible key (of frame m), readable up to padded(visible(t)).
   const float* bias_for(int64_t t) const { return bias_.data() + (frames_ - 1 - t) * dancers_; }
-  // The (tokens, d) row of key j, and the frame it is at.
+  // The token (row) of key j, and the frame it is at.
   int64_t token_of(int64_t j) const { return key_dancers_[static_cast<size_t>(j % dancers_)] * frames_ + j / dancers_; }
   int64_t frame_of(int64_t j) const { return j / dancers_; }
 
@@ -43,21 +44,23 @@ class HeadKeys {
   std::vector<float> kt_, vt_, bias_;
 };
 
-// One (sample, head)'s queries: (tokens, d) rows, token c*frames + t, already scaled by
-// 1/sqrt(d). They may be the last `frames` frames of every dancer only (generation needs just
-// the newest predictions): query frame t is key frame first_frame + t.
+// One (sample, head)'s queries: one row of d channels per token c*frames + t, already scaled by
+// 1/sqrt(d), rows row_stride floats apart like HeadKeys'; the output rows (out, d_out, dq) are
+// laid out the same way. They may be the last `frames` frames of every dancer only (generation
+// needs just the newest predictions): query frame t is key frame first_frame + t.
 struct HeadQueries {
   int64_t frames = 0, dim = 0, tokens = 0;
   const float* q = nullptr;
   int64_t first_frame = 0;
+  int64_t row_stride = 0;
   int64_t key_frame(int64_t row) const { return first_frame + row % frames; }
 };
 
-// out (tokens, d) = softmax over the visible keys of q k^T + B, times v; log_sum_exp (tokens)
+// out rows = softmax over the visible keys of q k^T + B, times v; log_sum_exp (tokens, packed)
 // keeps each row's normaliser for the backward pass.
 void attention_forward(const HeadQueries& queries, const HeadKeys& keys, float* out, float* log_sum_exp);
 
-// Gradients of one (sample, head): dq in (tokens, d) rows, the key side in HeadKeys' layout
+// Gradients of one (sample, head): dq in the queries' row layout, the key side in HeadKeys' layout
 // (accumulated, so they start at zero).
 struct HeadGradients {
   HeadGradients(const HeadKeys& keys, int64_t dim);
@@ -65,7 +68,7 @@ struct HeadGradients {
   std::vector<float> dkt, dvt, d_bias;
 };
 
-// From the forward's out and log_sum_exp and the output gradient d_out (tokens, d).
+// From the forward's out and log_sum_exp and the output gradient d_out (the queries' row layout).
 void attention_backward(const HeadQueries& queries, const HeadKeys& keys, const float* out, const float* log_sum_exp,
                         const float* d_out, HeadGradients& grad);
 

@@ -1,5 +1,7 @@
 #include "model/dbn/lstm_kernel.h"
 
+#include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "model/common/vector_math.h"
@@ -7,27 +9,86 @@
 namespace troupe::dbn::kernel {
 using namespace model::vector_math;
 
+namespace {
+
+// A few sequences advance in lockstep, so that each row of W_hh, loaded once per step, feeds all
+// of them, and their gate sums stay in registers across the whole h_prev . W_hh product.
+constexpr int64_t kMaxGroup = 4;
+using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
+
+TROUPE_INLINE Lanes load_lanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// gates[s] = gates_in[s] + h_prev[s] W_hh^T for the group's sequences s; width = 4H.
+template <int64_t kGroup>
+TROUPE_INLINE void recurrent_gates(const float* const* gates_in, const float* const* h_prev, const float* w_hh_t,
+                                   int64_t hidden, float* const* gates) {
+  const int64_t width = 4 * hidden, blocks_end = width / kLanes * kLanes;
+  for (int64_t j = 0; j < blocks_end; j += kLanes) {
+    Lanes sum[kGroup];
+    for (int64_t s = 0; s < kGroup; ++s) sum[s] = load_lanes(gates_in[s] + j);
+    for (int64_t k = 0; k < hidden; ++k) {
+      const Lanes w = load_lanes(w_hh_t + k * width + j);
+      for (int64_t s = 0; s < kGroup; ++s) sum[s] += h_prev[s][k] * w;
+    }
+    for (int64_t s = 0; s < kGroup; ++s) std::memcpy(gates[s] + j, &sum[s], sizeof(Lanes));
+  }
+  for (int64_t s = 0; s < kGroup; ++s) {  // widths that are not whole vectors
+    for (int64_t j = blocks_end; j < width; ++j) {
+      float sum = gates_in[s][j];
+      for (int64_t k = 0; k < hidden; ++k) sum += h_prev[s][k] * w_hh_t[k * width + j];
+      gates[s][j] = sum;
+    }
+  }
+}
+
+// c <- sigmoid(f) c + sigmoid(i) tanh(g), h = sigmoid(o) tanh(c), gate order i, f, g, o.
+TROUPE_INLINE void update_cell(const float* gates, int64_t hidden, float* c, float* h) {
+  const float *i = gates, *f = i + hidden, *g = f + hidden, *o = g + hidden;
+  for (int64_t j = 0; j < hidden; ++j) {
+    c[j] = sigmoid(f[j]) * c[j] + sigmoid(i[j]) * tanh(g[j]);
+    h[j] = sigmoid(o[j]) * tanh(c[j]);
+  }
+}
+
+// Sequences first .. first + kGroup - 1, all frames.
+template <int64_t kGroup>
+TROUPE_INLINE void lstm_group(const float* gates_in, const float* w_hh_t, int64_t first, int64_t frames,
+                              int64_t hidden, float* out) {
+  const int64_t width = 4 * hidden;
+  const std::vector<float> h_zero(static_cast<size_t>(hidden), 0.0f);
+  std::vector<float> gates(static_cast<size_t>(kGroup * width)), cells(static_cast<size_t>(kGroup * hidden), 0.0f);
+  const float *in_rows[kGroup], *h_prev[kGroup];
+  float* gate_rows[kGroup];
+  for (int64_t s = 0; s < kGroup; ++s) {
+    h_prev[s] = h_zero.data();
+    gate_rows[s] = gates.data() + s * width;
+  }
+  for (int64_t t = 0; t < frames; ++t) {
+    for (int64_t s = 0; s < kGroup; ++s) in_rows[s] = gates_in + ((first + s) * frames + t) * width;
+    recurrent_gates<kGroup>(in_rows, h_prev, w_hh_t, hidden, gate_rows);
+    for (int64_t s = 0; s < kGroup; ++s) {
+      float* h = out + ((first + s) * frames + t) * hidden;
+      update_cell(gate_rows[s], hidden, cells.data() + s * hidden, h);
+      h_prev[s] = h;
+    }
+  }
+}
+
+}  // namespace
+
 TROUPE_VECTOR_CLONES
 void lstm_layer(const float* gates_in, const float* w_hh_t, int64_t sequences, int64_t frames, int64_t hidden,
                 float* out) {
-  const int64_t width = 4 * hidden;
-  const std::vector<float> h_zero(static_cast<size_t>(hidden), 0.0f);
-  std::vector<float> gates(static_cast<size_t>(width)), cell(static_cast<size_t>(hidden));
-  for (int64_t s = 0; s < sequences; ++s) {
-    std::fill(cell.begin(), cell.end(), 0.0f);
-    const float* h_prev = h_zero.data();
-    for (int64_t t = 0; t < frames; ++t) {
-      const float* in = gates_in + (s * frames + t) * width;
-      std::copy(in, in + width, gates.begin());
-      for (int64_t k = 0; k < hidden; ++k) axpy(h_prev[k], w_hh_t + k * width, gates.data(), width);
-      float* h = out + (s * frames + t) * hidden;
-      const float *i = gates.data(), *f = i + hidden, *g = f + hidden, *o = g + hidden;
-      float* c = cell.data();
-      for (int64_t j = 0; j < hidden; ++j) {
-        c[j] = sigmoid(f[j]) * c[j] + sigmoid(i[j]) * tanh(g[j]);
-        h[j] = sigmoid(o[j]) * tanh(c[j]);
-      }
-      h_prev = h;
+  for (int64_t first = 0; first < sequences; first += kMaxGroup) {
+    switch (std::min(kMaxGroup, sequences - first)) {
+      case 1: lstm_group<1>(gates_in, w_hh_t, first, frames, hidden, out); break;
+      case 2: lstm_group<2>(gates_in, w_hh_t, first, frames, hidden, out); break;
+      case 3: lstm_group<3>(gates_in, w_hh_t, first, frames, hidden, out); break;
+      default: lstm_group<kMaxGroup>(gates_in, w_hh_t, first, frames, hidden, out); break;
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "model/common/rows.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/causal_attention.h"
 #include "model/dbn/temporal_lstm.h"
@@ -26,7 +27,7 @@ MusicEncoderImpl::MusicEncoderImpl(const DbnConfig& c) {
                                                nn::Linear(c.music_hidden, c.hidden)));
 }
 
-torch::Tensor MusicEncoderImpl::forward(const torch::Tensor& music) { return mlp_->forward(music); }
+torch::Tensor MusicEncoderImpl::forward(const torch::Tensor& music) { return model::apply_to_rows(mlp_, music); }
 
 TrajectoryAttentionImpl::TrajectoryAttentionImpl(const DbnConfig& c) : heads_(c.heads) {
   const auto h = c.hidden;
@@ -52,11 +53,12 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
   const auto batch = queries_in.size(0), tokens = queries_in.size(1);
   const auto head_dim = queries_in.size(-1) / heads_;
   // (B, heads, N, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
-  const auto q = split_heads(query_(queries_in)) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
-  const auto k = split_heads(key_(keys_in));
-  const auto v = split_heads(value_(keys_in));
+  const auto q =
+      split_heads(model::apply_to_rows(query_, queries_in)) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
+  const auto k = split_heads(model::apply_to_rows(key_, keys_in));
+  const auto v = split_heads(model::apply_to_rows(value_, keys_in));
   const auto y = causal_trajectory_attention(q, k, v, lag_bias_, present, frames);  // (B, heads, N, d)
-  return out_(y.transpose(1, 2).reshape({batch, tokens, -1}));
+  return model::apply_to_rows(out_, y.transpose(1, 2).reshape({batch, tokens, -1}));
 }
 
 namespace {
@@ -77,7 +79,7 @@ torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, cons
   // Keys are every frame; queries, the residual and the MLP only the output frames.
   const auto queries = last_frames(normed + music, frames, count);
   auto h = last_frames(tokens, frames, count) + dropout_(causal_attention(queries, normed, frames, present));
-  return h + dropout_(mlp_->forward(norm_mlp_(h)));
+  return h + dropout_(model::apply_to_rows(mlp_, norm_mlp_(h)));
 }
 
 TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {
@@ -117,7 +119,7 @@ MlpDecoderImpl::MlpDecoderImpl(const DbnConfig& c) {
                                             nn::LeakyReLU(), nn::Linear(2 * h, h), nn::LeakyReLU(), nn::Linear(h, 2)));
 }
 
-torch::Tensor MlpDecoderImpl::forward(const torch::Tensor& features) { return mlp_->forward(features); }
+torch::Tensor MlpDecoderImpl::forward(const torch::Tensor& features) { return model::apply_to_rows(mlp_, features); }
 
 DanceBeatNavigatorImpl::DanceBeatNavigatorImpl(const DbnConfig& config) : config_(config) {
   config_.validate();

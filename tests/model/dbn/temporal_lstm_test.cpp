@@ -20,6 +20,22 @@ TEST(TemporalLstm, InferenceMatchesLibtorchsLstm) {
   }
 }
 
+// The kernel advances up to 4 sequences in lockstep and sums gates 16 at a time: every group
+// size, and a gate width (4 * 6 = 24) that is not a whole number of vectors.
+TEST(TemporalLstm, EveryGroupSizeAndGateWidth) {
+  torch::manual_seed(6);
+  for (int64_t hidden : {6, 16}) {
+    torch::nn::LSTM lstm(torch::nn::LSTMOptions(2, hidden).num_layers(2).batch_first(true));
+    for (int64_t sequences = 1; sequences <= 9; ++sequences) {
+      const auto paths = torch::randn({sequences, 11, 2});
+      const auto expected = std::get<0>(lstm->forward(paths)).detach();
+      torch::NoGradGuard no_grad;
+      const auto fast = run_temporal_lstm(lstm, paths);
+      EXPECT_LT((fast - expected).abs().max().item<float>(), 2e-6) << hidden << " hidden, " << sequences;
+    }
+  }
+}
+
 // With gradients wanted it is libtorch's LSTM, so training differentiates through it.
 TEST(TemporalLstm, WithGradientsItIsLibtorchsLstm) {
   torch::nn::LSTM lstm(torch::nn::LSTMOptions(2, 8).num_layers(2).batch_first(true));
