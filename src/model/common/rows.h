@@ -1,18 +1,28 @@
 #pragma once
-// Per-row layers (linear layers and MLPs of them) applied to (..., F) tensors as one (rows, F)
-// matrix. libtorch 1.13 runs a linear layer on a 3-d input as a matmul followed by a separate
-// pass adding the bias; on a 2-d input it makes one addmm, which adds the bias inside the
-// product. For the DBN's 500 tokens of width 64 that extra pass costs about as much as the
-// product itself.
+// Per-row layers (linear layers and MLPs of them) applied to (..., F) tensors as (rows, F)
+// matrices.
+//   * libtorch 1.13 runs a linear layer on a 3-d input as a matmul followed by a separate pass
+//     adding the bias; on a 2-d input it makes one addmm, which adds the bias inside the product.
+//   * In inference on the CPU, the rows are split into one chunk per thread, and each thread runs
+//     the whole layer on its chunk. At the DBN's sizes (500 tokens of width 64), OpenBLAS's own
+//     threading of one product is slower than one thread, and the elementwise operations between
+//     the products (biases, GELU) are too small for libtorch to spread over threads at all.
 #include <torch/torch.h>
 
+#include <functional>
+
 namespace troupe::model {
+
+// rows (R, F) -> layer(rows) (R, F'), by chunks of rows in parallel where that applies (above).
+torch::Tensor map_row_chunks(const torch::Tensor& rows,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& layer);
 
 // layer: a module holder whose forward maps (rows, F) -> (rows, F'). Returns (..., F').
 template <typename Layer>
 torch::Tensor apply_to_rows(Layer& layer, const torch::Tensor& x) {
   auto sizes = x.sizes().vec();
-  const auto y = layer->forward(x.reshape({-1, sizes.back()}));
+  const auto y =
+      map_row_chunks(x.reshape({-1, sizes.back()}), [&](const torch::Tensor& rows) { return layer->forward(rows); });
   sizes.back() = y.size(-1);
   return y.view(sizes);
 }

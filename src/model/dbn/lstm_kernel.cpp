@@ -22,25 +22,42 @@ TROUPE_INLINE Lanes load_lanes(const float* p) {
   return v;
 }
 
+// gates[s][j, j + kBlocks * kLanes) = gates_in[s] + h_prev[s] W_hh^T there, for the group's
+// sequences s. kGroup * kBlocks independent sums hide the latency of the multiply-adds.
+template <int64_t kGroup, int64_t kBlocks>
+TROUPE_INLINE void recurrent_gate_blocks(const float* const* gates_in, const float* const* h_prev,
+                                         const float* w_hh_t, int64_t hidden, int64_t j, float* const* gates) {
+  const int64_t width = 4 * hidden;
+  Lanes sum[kGroup][kBlocks];
+  for (int64_t s = 0; s < kGroup; ++s) {
+    for (int64_t b = 0; b < kBlocks; ++b) sum[s][b] = load_lanes(gates_in[s] + j + b * kLanes);
+  }
+  for (int64_t k = 0; k < hidden; ++k) {
+    Lanes w[kBlocks];
+    for (int64_t b = 0; b < kBlocks; ++b) w[b] = load_lanes(w_hh_t + k * width + j + b * kLanes);
+    for (int64_t s = 0; s < kGroup; ++s) {
+      for (int64_t b = 0; b < kBlocks; ++b) sum[s][b] += h_prev[s][k] * w[b];
+    }
+  }
+  for (int64_t s = 0; s < kGroup; ++s) std::memcpy(gates[s] + j, sum[s], sizeof sum[s]);
+}
+
 // gates[s] = gates_in[s] + h_prev[s] W_hh^T for the group's sequences s; width = 4H.
 template <int64_t kGroup>
 TROUPE_INLINE void recurrent_gates(const float* const* gates_in, const float* const* h_prev, const float* w_hh_t,
                                    int64_t hidden, float* const* gates) {
-  const int64_t width = 4 * hidden, blocks_end = width / kLanes * kLanes;
-  for (int64_t j = 0; j < blocks_end; j += kLanes) {
-    Lanes sum[kGroup];
-    for (int64_t s = 0; s < kGroup; ++s) sum[s] = load_lanes(gates_in[s] + j);
-    for (int64_t k = 0; k < hidden; ++k) {
-      const Lanes w = load_lanes(w_hh_t + k * width + j);
-      for (int64_t s = 0; s < kGroup; ++s) sum[s] += h_prev[s][k] * w;
-    }
-    for (int64_t s = 0; s < kGroup; ++s) std::memcpy(gates[s] + j, &sum[s], sizeof(Lanes));
+  constexpr int64_t kWideBlocks = 4;
+  const int64_t width = 4 * hidden;
+  int64_t j = 0;
+  for (; j + kWideBlocks * kLanes <= width; j += kWideBlocks * kLanes) {
+    recurrent_gate_blocks<kGroup, kWideBlocks>(gates_in, h_prev, w_hh_t, hidden, j, gates);
   }
+  for (; j + kLanes <= width; j += kLanes) recurrent_gate_blocks<kGroup, 1>(gates_in, h_prev, w_hh_t, hidden, j, gates);
   for (int64_t s = 0; s < kGroup; ++s) {  // widths that are not whole vectors
-    for (int64_t j = blocks_end; j < width; ++j) {
-      float sum = gates_in[s][j];
-      for (int64_t k = 0; k < hidden; ++k) sum += h_prev[s][k] * w_hh_t[k * width + j];
-      gates[s][j] = sum;
+    for (int64_t tail = j; tail < width; ++tail) {
+      float sum = gates_in[s][tail];
+      for (int64_t k = 0; k < hidden; ++k) sum += h_prev[s][k] * w_hh_t[k * width + tail];
+      gates[s][tail] = sum;
     }
   }
 }

@@ -78,8 +78,12 @@ torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, cons
   const auto normed = norm_attention_(tokens);
   // Keys are every frame; queries, the residual and the MLP only the output frames.
   const auto queries = last_frames(normed + music, frames, count);
-  auto h = last_frames(tokens, frames, count) + dropout_(causal_attention(queries, normed, frames, present));
-  return h + dropout_(model::apply_to_rows(mlp_, norm_mlp_(h)));
+  const auto h = last_frames(tokens, frames, count) + dropout_(causal_attention(queries, normed, frames, present));
+  // The MLP sub-block works per token: in inference its rows go to the threads in chunks.
+  const auto rows = model::map_row_chunks(h.reshape({-1, h.size(-1)}), [&](const torch::Tensor& x) {
+    return x + dropout_(mlp_->forward(norm_mlp_(x)));
+  });
+  return rows.view(h.sizes());
 }
 
 TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {

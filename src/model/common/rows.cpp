@@ -1,0 +1,34 @@
+#include "model/common/rows.h"
+
+#include <ATen/Parallel.h>
+
+#include <vector>
+
+namespace troupe::model {
+
+namespace {
+// Below this many rows per thread a chunk's work is too small to pay for the split.
+constexpr int64_t kMinRowsPerChunk = 64;
+}  // namespace
+
+torch::Tensor map_row_chunks(const torch::Tensor& rows,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& layer) {
+  const int64_t count = rows.size(0);
+  const int64_t chunks = std::min<int64_t>(at::get_num_threads(), count / kMinRowsPerChunk);
+  if (torch::GradMode::is_enabled() || !rows.device().is_cpu() || chunks < 2 || at::in_parallel_region()) {
+    return layer(rows);
+  }
+  std::vector<torch::Tensor> outputs(static_cast<size_t>(chunks));
+  const int64_t per_chunk = (count + chunks - 1) / chunks;
+  // Inside the parallel region libtorch and OpenBLAS run each chunk's operations on its thread.
+  at::parallel_for(0, chunks, 1, [&](int64_t begin, int64_t end) {
+    const torch::NoGradGuard no_grad;  // grad mode is thread-local
+    for (int64_t chunk = begin; chunk < end; ++chunk) {
+      const int64_t first = chunk * per_chunk;
+      outputs[static_cast<size_t>(chunk)] = layer(rows.narrow(0, first, std::min(per_chunk, count - first)));
+    }
+  });
+  return torch::cat(outputs);
+}
+
+}  // namespace troupe::model
