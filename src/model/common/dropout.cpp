@@ -7,31 +7,11 @@
 
 #include "core/error.h"
 #include "core/vector_clones.h"
+#include "model/common/dropout_mask.h"
 
 namespace troupe::model {
 
 namespace {
-
-// lowbias32 (C. Wellons' integer hash) of the element index mixed with the seed.
-TROUPE_INLINE uint32_t element_hash(int64_t index, uint32_t seed) {
-  uint32_t x = static_cast<uint32_t>(index) * 0x9E3779B9u ^ static_cast<uint32_t>(index >> 32) * 0x85EBCA6Bu ^ seed;
-  x ^= x >> 16;
-  x *= 0x7FEB352Du;
-  x ^= x >> 15;
-  x *= 0x846CA68Bu;
-  x ^= x >> 16;
-  return x;
-}
-
-struct MaskParameters {
-  uint32_t seed, threshold;  // element i is kept when hash(seed, i) >= threshold
-  float keep_scale;
-  MaskParameters(double p, uint32_t seed)
-      : seed(seed),
-        threshold(static_cast<uint32_t>(std::ldexp(p, 32))),  // < 2^32 since p < 1
-        keep_scale(static_cast<float>(1.0 / (1.0 - p))) {}
-  TROUPE_INLINE float at(int64_t i) const { return element_hash(i, seed) >= threshold ? keep_scale : 0.0f; }
-};
 
 // The parameters come by value: a float the stores to out might alias would have to be
 // reloaded for every element, and the loop would not vectorise.
@@ -86,8 +66,11 @@ DropoutImpl::DropoutImpl(double p) : p_(p) {
 torch::Tensor DropoutImpl::forward(const torch::Tensor& x) {
   if (!is_training() || p_ == 0.0) return x;
   if (!x.device().is_cpu()) return torch::dropout(x, p_, true);  // GPUs draw masks fast already
-  const auto seed = static_cast<uint32_t>(torch::randint(int64_t{1} << 32, {1}, torch::kLong).item<int64_t>());
-  return apply_dropout(x, p_, seed);
+  return apply_dropout(x, p_, draw_dropout_seed());
+}
+
+uint32_t draw_dropout_seed() {
+  return static_cast<uint32_t>(torch::randint(int64_t{1} << 32, {1}, torch::kLong).item<int64_t>());
 }
 
 torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed) {

@@ -15,11 +15,15 @@ class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
   explicit DropoutImpl(double p = 0.5);
   void reset() override {}
   torch::Tensor forward(const torch::Tensor& x);
+  double probability() const { return p_; }
 
  private:
   double p_;
 };
 TORCH_MODULE(Dropout);
+
+// A mask seed from libtorch's default generator, as forward() draws one.
+uint32_t draw_dropout_seed();
 
 // The mask itself: (shape of x) with 0 where dropped and 1 / (1 - p) where kept. 0 <= p < 1.
 torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed);

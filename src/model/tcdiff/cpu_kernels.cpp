@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "model/common/dropout_mask.h"
 #include "model/common/vector_math.h"
 
 namespace troupe::tcdiff {
@@ -17,9 +18,10 @@ using namespace model::vector_math;
 // 2 threads (768 KB of scores per task); it still splits into 48 tasks for the threads.
 constexpr int64_t kQueryBlock = 256;
 
-// Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place; bias (n) or null.
+// Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place, with the row's
+// log-sum-exp into log_sum_exp (rows); bias (n) or null.
 TROUPE_VECTOR_CLONES
-void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias) {
+void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias, float* log_sum_exp) {
   for (int64_t r = 0; r < rows; ++r) {
     float* x = s + r * n;
     if (bias != nullptr) {
@@ -27,8 +29,37 @@ void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias) {
     }
     const float max = max_of(x, n);
     for (int64_t j = 0; j < n; ++j) x[j] = exp_nonpositive(x[j] - max);
-    const float scale = 1.0f / sum_of(x, n);
+    const float total = sum_of(x, n), scale = 1.0f / total;
     for (int64_t j = 0; j < n; ++j) x[j] *= scale;
+    log_sum_exp[r] = max + std::log(total);
+  }
+}
+
+// The same weights again from the scores s and the saved log-sum-exps: exp(s + bias - lse), in place.
+TROUPE_VECTOR_CLONES
+void weights_from_log_sum_exp(float* s, int64_t rows, int64_t n, const float* bias, const float* log_sum_exp) {
+  for (int64_t r = 0; r < rows; ++r) {
+    float* x = s + r * n;
+    if (bias != nullptr) {
+      for (int64_t j = 0; j < n; ++j) x[j] += bias[j];
+    }
+    for (int64_t j = 0; j < n; ++j) x[j] = exp_nonpositive(std::min(x[j] - log_sum_exp[r], 0.0f));
+  }
+}
+
+// out[i] = x[i] * mask of element first + i, for i < count (out may be x). The mask is passed by
+// value so that the loop vectorises (see model/common/dropout.cpp).
+TROUPE_VECTOR_CLONES
+void multiply_by_mask(const model::MaskParameters mask, int64_t first, int64_t count, const float* x, float* out) {
+  for (int64_t i = 0; i < count; ++i) out[i] = x[i] * mask.at(first + i);
+}
+
+// The softmax's gradient in place: dp <- w (dp - D_r) for each row r, with D_r = sum_j w_rj dp_rj
+// given (it equals dO_r . O_r).
+TROUPE_VECTOR_CLONES
+void softmax_gradient_rows(const float* w, float* dp, int64_t rows, int64_t n, const float* d) {
+  for (int64_t r = 0; r < rows; ++r) {
+    for (int64_t j = 0; j < n; ++j) dp[r * n + j] = w[r * n + j] * (dp[r * n + j] - d[r]);
   }
 }
 
@@ -79,6 +110,99 @@ class RotatePairs : public torch::autograd::Function<RotatePairs> {
     return {rotate_each_pair(grad_outputs[0].contiguous(), saved[0], -saved[1]), torch::Tensor(), torch::Tensor()};
   }
 };
+
+// Sample b's key bias (Lk), or null for none (an empty bias tensor).
+const float* bias_of(const torch::Tensor& bias, int64_t b, int64_t keys) {
+  return bias.numel() == 0 ? nullptr : bias.data_ptr<float>() + b * keys;
+}
+
+// Attention by blocks of queries (cpu_kernels.h). The forward pass keeps each row's log-sum-exp;
+// the backward pass, one (sample, head) per task so that dk and dv accumulate on one thread,
+// recomputes each block's weights from them and regenerates its dropout mask.
+class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q, const torch::Tensor& k,
+                               const torch::Tensor& v, const torch::Tensor& bias, double dropout, int64_t seed) {
+    const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
+    auto out = torch::empty({batch, queries, heads, dim}, q.options());
+    auto log_sum_exp = torch::empty({batch, heads, queries}, q.options());
+    const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
+    const model::MaskParameters mask(dropout, static_cast<uint32_t>(seed));
+    const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
+    at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
+      std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
+      for (int64_t task = begin; task < end; ++task) {
+        const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
+        const int64_t rows = std::min(kQueryBlock, queries - first);
+        const int64_t row0 = (b * heads + h) * queries + first;  // the block's first row of all (B, heads, Lq)
+        auto weights = torch::from_blob(buffer.data(), {rows, keys}, q.options());
+        // The products run on this task's thread: BLAS does not start threads of its own inside
+        // a parallel region.
+        at::mm_out(weights, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
+        softmax_rows(buffer.data(), rows, keys, bias_of(bias, b, keys), log_sum_exp.data_ptr<float>() + row0);
+        if (dropout > 0.0) multiply_by_mask(mask, row0 * keys, rows * keys, buffer.data(), buffer.data());
+        auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
+        at::mm_out(rows_out, weights, matrix_at(v, b, h, 0, keys, dim));
+      }
+    });
+    ctx->save_for_backward({q, k, v, bias, out, log_sum_exp});
+    ctx->saved_data["dropout"] = dropout;
+    ctx->saved_data["seed"] = seed;
+    return out.flatten(2);
+  }
+
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad_outputs) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &q = saved[0], &k = saved[1], &v = saved[2], &bias = saved[3], &out = saved[4],
+               &log_sum_exp = saved[5];
+    const double dropout = ctx->saved_data["dropout"].toDouble();
+    const model::MaskParameters mask(dropout, static_cast<uint32_t>(ctx->saved_data["seed"].toInt()));
+    const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
+    const auto heads_of = [&](const torch::Tensor& rows) { return rows.view({batch, -1, heads, dim}).transpose(1, 2); };
+    const auto d_out = heads_of(grad_outputs[0].contiguous()), out_heads = heads_of(out);
+    auto dq = torch::empty({batch, queries, heads, dim}, q.options());
+    auto dk = torch::zeros({batch, keys, heads, dim}, q.options()), dv = torch::zeros_like(dk);
+    const auto dq_heads = dq.transpose(1, 2), dk_heads = dk.transpose(1, 2), dv_heads = dv.transpose(1, 2);
+    at::parallel_for(0, batch * heads, 1, [&](int64_t begin, int64_t end) {
+      const auto block_size = static_cast<size_t>(std::min(kQueryBlock, queries) * keys);
+      std::vector<float> w_buffer(block_size), dp_buffer(block_size), kept_buffer(dropout > 0.0 ? block_size : 0);
+      std::vector<float> d_rows(static_cast<size_t>(kQueryBlock));
+      for (int64_t task = begin; task < end; ++task) {
+        const int64_t b = task / heads, h = task % heads;
+        const auto k_bh = matrix_at(k, b, h, 0, keys, dim), v_bh = matrix_at(v, b, h, 0, keys, dim);
+        auto dk_bh = matrix_at(dk_heads, b, h, 0, keys, dim), dv_bh = matrix_at(dv_heads, b, h, 0, keys, dim);
+        for (int64_t first = 0; first < queries; first += kQueryBlock) {
+          const int64_t rows = std::min(kQueryBlock, queries - first), row0 = task * queries + first;
+          const auto q_rows = matrix_at(q, b, h, first, rows, dim), d_out_rows = matrix_at(d_out, b, h, first, rows, dim);
+          auto w = torch::from_blob(w_buffer.data(), {rows, keys}, q.options());
+          auto dp = torch::from_blob(dp_buffer.data(), {rows, keys}, q.options());
+          at::mm_out(w, q_rows, k_bh.t());
+          weights_from_log_sum_exp(w_buffer.data(), rows, keys, bias_of(bias, b, keys),
+                                   log_sum_exp.data_ptr<float>() + row0);
+          auto kept = w;  // the weights after dropout, which multiplied v
+          if (dropout > 0.0) {
+            multiply_by_mask(mask, row0 * keys, rows * keys, w_buffer.data(), kept_buffer.data());
+            kept = torch::from_blob(kept_buffer.data(), {rows, keys}, q.options());
+          }
+          dv_bh.addmm_(kept.t(), d_out_rows);
+          at::mm_out(dp, d_out_rows, v_bh.t());
+          if (dropout > 0.0) multiply_by_mask(mask, row0 * keys, rows * keys, dp_buffer.data(), dp_buffer.data());
+          const auto out_rows = matrix_at(out_heads, b, h, first, rows, dim);
+          for (int64_t r = 0; r < rows; ++r) {
+            d_rows[static_cast<size_t>(r)] = dot(d_out_rows.data_ptr<float>() + r * d_out_rows.stride(0),
+                                                 out_rows.data_ptr<float>() + r * out_rows.stride(0), dim);
+          }
+          softmax_gradient_rows(w_buffer.data(), dp_buffer.data(), rows, keys, d_rows.data());  // dp is now ds
+          auto dq_rows = matrix_at(dq_heads, b, h, first, rows, dim);
+          at::mm_out(dq_rows, dp, k_bh);
+          dk_bh.addmm_(dp.t(), q_rows);
+        }
+      }
+    });
+    return {dq_heads, dk_heads, dv_heads, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+};
 }  // namespace
 
 bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
@@ -89,29 +213,11 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
 }
 
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                                const torch::Tensor& key_bias) {
-  const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
-  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::Tensor();
-  auto out = torch::empty({batch, queries, heads, dim}, q.options());
-  const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
-  const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
-  at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
-    for (int64_t task = begin; task < end; ++task) {
-      const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
-      const int64_t rows = std::min(kQueryBlock, queries - first);
-      auto scores = torch::from_blob(buffer.data(), {rows, keys}, q.options());
-      // The products run on this task's thread: BLAS does not start threads of its own inside
-      // a parallel region.
-      at::mm_out(scores, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
-      softmax_rows(buffer.data(), rows, keys, bias.defined() ? bias.data_ptr<float>() + b * keys : nullptr);
-      auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
-      at::mm_out(rows_out, scores, matrix_at(v, b, h, 0, keys, dim));
-    }
-  });
-  return out.flatten(2);
+                                const torch::Tensor& key_bias, double dropout, uint32_t seed) {
+  // libtorch 1.13's custom functions take no undefined tensors: no bias is an empty one.
+  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::empty({0}, q.options());
+  return BlockedAttention::apply(q, k, v, bias, dropout, static_cast<int64_t>(seed));
 }
-
 
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
   return RotatePairs::apply(x, cos.contiguous(), sin.contiguous());

@@ -11,18 +11,23 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
 
 // Attention, one block of queries at a time:
 //
-//   out = softmax(q k^T + key_bias) v   per (sample, head)
+//   out = dropout(softmax(q k^T + key_bias)) v   per (sample, head)
 //
 // The plain version materialises (B, heads, Lq, Lk) scores: at the paper size (C = 5 dancers x
 // 150 frames = 750 tokens, 8 heads, both guidance branches) that is 36 MB per self-attention,
-// written and read three times from main memory. Here each task scores a block of queries into
-// a buffer that stays in the core's cache, applies the softmax in place with a vectorised exp,
-// and multiplies by v, so no score tensor is ever allocated. Sampling only: no gradients, no
-// dropout.
+// written and read three times from main memory, and training keeps them (and the weights)
+// for the backward pass. Here each task scores a block of queries into a buffer that stays in
+// the core's cache, applies the softmax in place with a vectorised exp, and multiplies by v, so
+// no score tensor is ever allocated. Only each row's log-sum-exp is kept: the backward pass
+// recomputes a block's weights from it, as flash attention does.
+// Dropout (probability `dropout`, 0 for none) is model::Dropout's counter-based mask of the
+// (B, heads, Lq, Lk) weights with `seed`, the mask apply_dropout(weights, dropout, seed) uses,
+// regenerated block by block.
 // q (B, heads, Lq, d) already scaled, k and v (B, heads, Lk, d), key_bias (B, Lk) added to every
 // query's scores (0 or -inf) or undefined -> (B, Lq, heads * d), the heads side by side.
+// Differentiable in q, k and v.
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                                const torch::Tensor& key_bias);
+                                const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0);
 
 // Rotary positions in one pass: x (B, heads, L, d), cos and sin (L, d) -> x * cos +
 // rotate_half(x) * sin, contiguous, where rotate_half pairs channels (2i, 2i+1) ->

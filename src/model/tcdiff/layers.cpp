@@ -65,9 +65,10 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
   // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
   // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
-  // Sampling on the CPU (no gradients, no dropout) never materialises the scores.
-  if (!torch::GradMode::is_enabled() && !is_training() && cpu_float32({&q, &k, &v})) {
-    return to_out_(blocked_attention(q * scale, k, v, key_bias));
+  // On the CPU in float32 the scores are never materialised, in sampling or in training.
+  if (cpu_float32({&q, &k, &v})) {
+    const double dropout = is_training() ? attention_dropout_->probability() : 0.0;
+    return to_out_(blocked_attention(q * scale, k, v, key_bias, dropout, dropout > 0.0 ? model::draw_dropout_seed() : 0));
   }
   auto scores = torch::matmul(q * scale, k.transpose(-1, -2));  // (B, h, Lq, Lk)
   if (key_bias.defined()) {

@@ -1,5 +1,5 @@
-// Building blocks with fast paths: the attention (scale folded into q; without autograd, rotary
-// positions in one pass and the softmax in place; blocks of queries when sampling) computes the textbook
+// Building blocks with fast paths: the attention (scale folded into q; rotary positions in one
+// pass; blocks of queries, in sampling and in training) computes the textbook
 // softmax(q k^T / sqrt(d_head) + key bias) v on each of its paths; LayerNorm and Mish run bf16
 // inputs in fp32 and give fp32 inputs the library's result.
 #include <gtest/gtest.h>
@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "model/common/dropout.h"
+#include "model/tcdiff/cpu_kernels.h"
 #include "model/tcdiff/layers.h"
 
 namespace troupe::tcdiff {
@@ -55,6 +57,55 @@ TEST(MultiHeadAttention, EqualsTheTextbookFormulaOnEveryPath) {
   expect_textbook_attention(24, 2, 9, 5);  // head dim 12: scale 1/sqrt(12), rounding differs
   // More queries than one sampling block (256), and half of sample 1's keys masked out.
   expect_textbook_attention(32, 4, 300, 270);
+}
+
+// Training differentiates through the blocked attention, whose backward pass recomputes the
+// weights: the gradients of the inputs and of every weight equal those of the formula.
+TEST(MultiHeadAttention, GradientsEqualTheTextbookFormulas) {
+  torch::manual_seed(8);
+  const int64_t dim = 32, heads = 4, query_count = 300, key_count = 270;
+  MultiHeadAttention attention(dim, heads, 0.0);
+  const auto queries = torch::randn({2, query_count, dim}).requires_grad_();
+  const auto memory = torch::randn({2, key_count, dim}).requires_grad_();
+  const auto rotary_q = Rotary::at_positions(torch::arange(query_count), dim / heads);
+  const auto rotary_k = Rotary::at_positions(torch::arange(key_count), dim / heads);
+  auto key_bias = torch::zeros({2, key_count});
+  key_bias[0].narrow(0, 0, 100) = -std::numeric_limits<float>::infinity();
+  const auto output_weights = torch::randn({2, query_count, dim});
+  std::vector<torch::Tensor> inputs{queries, memory};
+  for (const auto& parameter : attention->parameters()) inputs.push_back(parameter);
+  const auto gradients = [&](const torch::Tensor& y) { return torch::autograd::grad({(y * output_weights).sum()}, inputs); };
+  const auto fast = gradients(attention(queries, memory, rotary_q, rotary_k, key_bias));
+  const auto expected =
+      gradients(reference_attention(attention, heads, queries, memory, rotary_q, rotary_k, key_bias));
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(fast[i], expected[i], 1e-4, 1e-5)) << i << ": " << (fast[i] - expected[i]).abs().max();
+  }
+}
+
+// Dropout inside the blocked attention is apply_dropout's mask of the full weights, in the
+// forward pass and, regenerated, in the backward pass.
+TEST(BlockedAttention, DropoutIsTheMaskOfTheFullWeights) {
+  torch::manual_seed(9);
+  const double p = 0.3;
+  const uint32_t seed = 1234;
+  const auto q = torch::randn({2, 3, 300, 8}).requires_grad_(), k = torch::randn({2, 3, 280, 8}).requires_grad_();
+  const auto v = torch::randn({2, 3, 280, 8}).requires_grad_();
+  auto key_bias = torch::zeros({2, 280});
+  key_bias[1].narrow(0, 200, 80) = -std::numeric_limits<float>::infinity();
+  const auto output_weights = torch::randn({2, 300, 24});
+  const auto gradients = [&](const torch::Tensor& y) {
+    return torch::autograd::grad({(y * output_weights).sum()}, {q, k, v});
+  };
+  const auto y = blocked_attention(q, k, v, key_bias, p, seed);
+  const auto weights = torch::softmax(torch::matmul(q, k.transpose(-1, -2)) + key_bias.view({2, 1, 1, 280}), -1);
+  const auto expected = torch::matmul(model::apply_dropout(weights, p, seed), v).transpose(1, 2).reshape({2, 300, 24});
+  EXPECT_TRUE(torch::allclose(y, expected, 1e-5, 1e-6)) << (y - expected).abs().max();
+  EXPECT_FALSE(torch::allclose(y, blocked_attention(q, k, v, key_bias), 1e-2, 1e-2));  // dropout does act
+  const auto fast = gradients(y), reference = gradients(expected);
+  for (size_t i = 0; i < fast.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(fast[i], reference[i], 1e-4, 1e-5)) << i << ": " << (fast[i] - reference[i]).abs().max();
+  }
 }
 
 // Float32 rotates in one pass (model/tcdiff/cpu_kernels.h); float64 takes the libtorch
