@@ -8,7 +8,7 @@ namespace troupe::model {
 
 namespace {
 // Below this many rows per thread a chunk's work is too small to pay for the split.
-constexpr int64_t kMinRowsPerChunk = 64;
+constexpr int64_t kMinRowsPerChunk = 32;
 }  // namespace
 
 torch::Tensor map_row_chunks(const torch::Tensor& rows,

@@ -45,10 +45,17 @@ torch::Tensor reversed_bias_of(const torch::Tensor& lag_bias, int64_t frames) {
   return lag_bias.narrow(1, 0, frames).flip({1}).contiguous();
 }
 
-// The kernel reads and writes (B, heads, N, d) tensors whose memory is (B, N, heads, d): the
-// layout the linear layers produce and consume, so that splitting and merging heads needs no
-// copies. Returns x in that layout, x itself when it is in it already.
+// The kernel writes (B, heads, N, d) tensors whose memory is (B, N, heads, d): the layout the
+// linear layers produce and consume, so that splitting and merging heads needs no copies. It
+// reads q and the output gradient in that layout. Returns x in it, x itself when it is already.
 torch::Tensor token_major(const torch::Tensor& x) { return x.transpose(1, 2).contiguous().transpose(1, 2); }
+
+// k and v may be any layout with adjacent channels that they share, such as two halves of one
+// (B, N, 2 * heads * d) product: the kernel gathers them into its own layout anyway.
+std::pair<torch::Tensor, torch::Tensor> keys_values_layout(const torch::Tensor& k, const torch::Tensor& v) {
+  if (k.stride(3) == 1 && k.strides() == v.strides()) return {k, v};
+  return {token_major(k), token_major(v)};
+}
 
 torch::Tensor empty_token_major(const torch::Tensor& like) {
   return torch::empty({like.size(0), like.size(2), like.size(1), like.size(3)}, like.options()).transpose(1, 2);
@@ -67,10 +74,10 @@ void scatter_key_gradients(const kernel::HeadKeys& keys, const kernel::HeadGradi
   }
 }
 
-// Where one (sample, head) task's rows start in token-major tensors of the queries' shape (q, out,
-// d_out, dq) and of the keys' (k, v, dk, dv).
+// Where one (sample, head) task's rows start: in the token-major tensors of the queries' shape
+// (q, out, d_out, dq), in k and v, and in the token-major dk and dv.
 struct TaskOffsets {
-  int64_t queries = 0, keys = 0;
+  int64_t queries = 0, keys = 0, key_gradients = 0;
 };
 
 // Runs `work(task, offsets, queries, keys)` for every (sample, head) task in parallel; q, k and v
@@ -88,9 +95,10 @@ void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::
     for (int64_t task = begin; task < end; ++task) {
       const int64_t sample = task / heads, head = task % heads;
       const TaskOffsets offsets{sample * query_tokens * row_stride + head * dim,
+                                sample * k.stride(0) + head * k.stride(1),
                                 sample * key_tokens * row_stride + head * dim};
       const kernel::HeadKeys keys(k_data + offsets.keys, v_data + offsets.keys, bias_data + head * frames,
-                                  key_dancers[static_cast<size_t>(sample)], frames, dim, row_stride);
+                                  key_dancers[static_cast<size_t>(sample)], frames, dim, k.stride(2));
       work(task, offsets,
            kernel::HeadQueries{query_frames, dim, query_tokens, q_data + offsets.queries, frames - query_frames,
                                row_stride},
@@ -104,7 +112,8 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q_in,
                                const torch::Tensor& k_in, const torch::Tensor& v_in, const torch::Tensor& lag_bias,
                                const torch::Tensor& present, int64_t frames) {
-    const auto q = token_major(q_in), k = token_major(k_in), v = token_major(v_in);
+    const auto q = token_major(q_in);
+    const auto [k, v] = keys_values_layout(k_in, v_in);
     const auto reversed_bias = reversed_bias_of(lag_bias, frames);
     auto out = empty_token_major(q);
     auto log_sum_exp = torch::empty({q.size(0), q.size(1), q.size(2)}, q.options());
@@ -143,8 +152,8 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
                     grad.dq = dq_data + offsets.queries;
                     kernel::attention_backward(queries, keys, out_data + offsets.queries, lse_data + task * tokens,
                                                d_out_data + offsets.queries, grad);
-                    scatter_key_gradients(keys, grad, dim, queries.row_stride, dk_data + offsets.keys,
-                                          dv_data + offsets.keys, db_data + task * frames);
+                    scatter_key_gradients(keys, grad, dim, heads * dim, dk_data + offsets.key_gradients,
+                                          dv_data + offsets.key_gradients, db_data + task * frames);
                   });
     auto d_lag_bias = torch::zeros({heads, window}, q.options());
     d_lag_bias.narrow(1, 0, frames).copy_(d_reversed_bias.sum(0).flip({1}));

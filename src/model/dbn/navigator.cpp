@@ -55,8 +55,14 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
   // (B, heads, N, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
   const auto q =
       split_heads(model::apply_to_rows(query_, queries_in)) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
-  const auto k = split_heads(model::apply_to_rows(key_, keys_in));
-  const auto v = split_heads(model::apply_to_rows(value_, keys_in));
+  // Keys and values in one product, the two weights side by side; k and v are views of its halves.
+  const auto weight = torch::cat({key_->weight, value_->weight}), bias = torch::cat({key_->bias, value_->bias});
+  const auto hidden = keys_in.size(-1);
+  const auto keys_values = model::map_row_chunks(keys_in.reshape({-1, hidden}), [&](const torch::Tensor& rows) {
+                             return torch::addmm(bias, rows, weight.t());
+                           }).view({batch, -1, 2 * hidden});
+  const auto k = split_heads(keys_values.narrow(-1, 0, hidden));
+  const auto v = split_heads(keys_values.narrow(-1, hidden, hidden));
   const auto y = causal_trajectory_attention(q, k, v, lag_bias_, present, frames);  // (B, heads, N, d)
   return model::apply_to_rows(out_, y.transpose(1, 2).reshape({batch, tokens, -1}));
 }

@@ -130,6 +130,33 @@ TEST(CausalTrajectoryAttention, GradientsMatchTheLibtorchReference) {
   }
 }
 
+// The navigator passes q as a view of its (B, N, heads * d) projection and k, v as the two halves
+// of one (B, N, 2 * heads * d) product; the kernel reads them in place, with the same results
+// and gradients as for packed (B, heads, N, d) inputs.
+TEST(CausalTrajectoryAttention, ReadsTheProjectionsLayoutsInPlace) {
+  const Case c{2, 4, 3, 7, 8, 9};
+  const auto in = random_inputs(c, true, 4);
+  const int64_t tokens = c.dancers * c.frames, width = c.heads * c.dim;
+  const auto rows_of = [&](const torch::Tensor& heads) {
+    return heads.detach().transpose(1, 2).reshape({c.batch, tokens, width});
+  };
+  const auto heads_of = [&](const torch::Tensor& rows) {
+    return rows.view({c.batch, tokens, c.heads, c.dim}).transpose(1, 2);
+  };
+  const auto q_rows = rows_of(in.q).requires_grad_();
+  const auto kv_rows = torch::cat({rows_of(in.k), rows_of(in.v)}, -1).requires_grad_();
+  const auto q = heads_of(q_rows), k = heads_of(kv_rows.narrow(-1, 0, width));
+  const auto v = heads_of(kv_rows.narrow(-1, width, width));
+  const auto packed = causal_trajectory_attention(in.q, in.k, in.v, in.lag_bias, in.present, c.frames);
+  const auto in_place = causal_trajectory_attention(q, k, v, in.lag_bias, in.present, c.frames);
+  EXPECT_TRUE(torch::equal(in_place, packed));
+  const auto d_out = torch::randn_like(packed);
+  const auto packed_grads = torch::autograd::grad({packed}, {in.q, in.k, in.v}, {d_out});
+  const auto in_place_grads = torch::autograd::grad({in_place}, {q_rows, kv_rows}, {d_out});
+  EXPECT_TRUE(torch::equal(in_place_grads[0], rows_of(packed_grads[0])));
+  EXPECT_TRUE(torch::equal(in_place_grads[1], torch::cat({rows_of(packed_grads[1]), rows_of(packed_grads[2])}, -1)));
+}
+
 // Queries of the last Tq frames only (what generation reads) give the rows of those frames of
 // the full computation, on both paths, with the same gradients.
 TEST(CausalTrajectoryAttention, QueriesOfTheLastFramesGiveThoseFramesRows) {
