@@ -50,14 +50,15 @@ torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x) const
 
 torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
                                                         int64_t frames, const torch::Tensor& present) {
-  const auto batch = queries_in.size(0), tokens = queries_in.size(1);
-  const auto head_dim = queries_in.size(-1) / heads_;
-  // (B, heads, N, d). 1/sqrt(d) is applied to q, which is far smaller than the scores.
-  const auto q =
-      split_heads(model::apply_to_rows(query_, queries_in)) * (1.0 / std::sqrt(static_cast<double>(head_dim)));
+  const auto batch = queries_in.size(0), tokens = queries_in.size(1), hidden = queries_in.size(-1);
+  // (B, heads, N, d). 1/sqrt(d) is applied to q, which is far smaller than the scores, inside
+  // its product: scale * (x W^T + b).
+  const double scale = 1.0 / std::sqrt(static_cast<double>(hidden / heads_));
+  const auto q = split_heads(model::map_row_chunks(queries_in.reshape({-1, hidden}), [&](const torch::Tensor& rows) {
+                               return torch::addmm(query_->bias, rows, query_->weight.t(), scale, scale);
+                             }).view({batch, tokens, hidden}));
   // Keys and values in one product, the two weights side by side; k and v are views of its halves.
   const auto weight = torch::cat({key_->weight, value_->weight}), bias = torch::cat({key_->bias, value_->bias});
-  const auto hidden = keys_in.size(-1);
   const auto keys_values = model::map_row_chunks(keys_in.reshape({-1, hidden}), [&](const torch::Tensor& rows) {
                              return torch::addmm(bias, rows, weight.t());
                            }).view({batch, -1, 2 * hidden});
