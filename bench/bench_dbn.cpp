@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <thread>
@@ -42,7 +43,15 @@ void BM_DbnForward(benchmark::State& state) {
   torch::NoGradGuard no_grad;
   for (auto _ : state) benchmark::DoNotOptimize(model->forward(traj, music));
 }
-BENCHMARK(BM_DbnForward)->Arg(2)->Arg(5)->Unit(benchmark::kMillisecond);
+// This VM's speed moves by a third within minutes, and a forward takes milliseconds: ten
+// repetitions, reported with their minimum (the code's speed in the machine's best minutes) and
+// median beside the mean.
+BENCHMARK(BM_DbnForward)
+    ->Arg(2)
+    ->Arg(5)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(10)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
 
 // Forward, loss, backward and AdamW step on a batch of 128 windows, once the heap has stopped
 // growing (steady_state.h: the first steps also pay for first-touch page faults and the
