@@ -14,6 +14,8 @@
 namespace troupe::model {
 
 // rows (R, F) -> layer(rows) (R, F'), by chunks of rows in parallel where that applies (above).
+// layer runs on several threads at once: it must be deterministic (no dropout, which draws from
+// libtorch's generator).
 torch::Tensor map_row_chunks(const torch::Tensor& rows,
                              const std::function<torch::Tensor(const torch::Tensor&)>& layer);
 

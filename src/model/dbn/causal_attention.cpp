@@ -80,8 +80,9 @@ struct TaskOffsets {
   int64_t queries = 0, keys = 0, key_gradients = 0;
 };
 
-// Runs `work(task, offsets, queries, keys)` for every (sample, head) task in parallel; q, k and v
-// are token major. q may hold the last frames of every dancer only (causal_trajectory_attention).
+// Runs `work(task, offsets, queries, keys)` for every (sample, head) task in parallel; q is token
+// major, k and v share a layout (keys_values_layout). q may hold the last frames of every dancer
+// only (causal_trajectory_attention).
 template <typename Work>
 void for_each_head(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                    const torch::Tensor& reversed_bias, const std::vector<std::vector<int64_t>>& key_dancers,

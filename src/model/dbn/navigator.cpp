@@ -86,11 +86,12 @@ torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, cons
   // Keys are every frame; queries, the residual and the MLP only the output frames.
   const auto queries = last_frames(normed + music, frames, count);
   const auto h = last_frames(tokens, frames, count) + dropout_(causal_attention(queries, normed, frames, present));
-  // The MLP sub-block works per token: in inference its rows go to the threads in chunks.
-  const auto rows = model::map_row_chunks(h.reshape({-1, h.size(-1)}), [&](const torch::Tensor& x) {
-    return x + dropout_(mlp_->forward(norm_mlp_(x)));
+  // The MLP works per token: in inference its rows go to the threads in chunks. Dropout stays
+  // outside, where its seed is drawn once, on this thread.
+  const auto mlp = model::map_row_chunks(h.reshape({-1, h.size(-1)}), [&](const torch::Tensor& rows) {
+    return mlp_->forward(norm_mlp_(rows));
   });
-  return rows.view(h.sizes());
+  return h + dropout_(mlp.view(h.sizes()));
 }
 
 TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {
