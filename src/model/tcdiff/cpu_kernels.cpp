@@ -17,6 +17,11 @@ using namespace model::vector_math;
 // self-attention, (2, 8, 750, 64): 14.7-15.9 ms against 19.5-22.4 ms for the libtorch version on
 // 2 threads (768 KB of scores per task); it still splits into 48 tasks for the threads.
 constexpr int64_t kQueryBlock = 256;
+// The backward pass takes up to this many queries of a (sample, head) at once, all 750 at the
+// paper size: dK and dV are then one product each instead of a sum over blocks. Against blocks
+// of 256, a paper-size training step took 3.46 / 3.09 / 3.08 s against 3.68 / 3.28 / 3.28 s
+// (alternating pairs, bench_tcdiff BM_TrainStepPaper); its buffers are 3 x 2.25 MB per thread.
+constexpr int64_t kBackwardBlock = 1024;
 
 // Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place, with the row's
 // log-sum-exp into log_sum_exp (rows); bias (n) or null.
@@ -128,12 +133,12 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     auto log_sum_exp = torch::empty({batch, heads, queries}, q.options());
     const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
     const model::MaskParameters mask(dropout, static_cast<uint32_t>(seed));
-    const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
+    const int64_t blocks = (queries + kBackwardBlock - 1) / kBackwardBlock;
     at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
-      std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
+      std::vector<float> buffer(static_cast<size_t>(std::min(kBackwardBlock, queries) * keys));
       for (int64_t task = begin; task < end; ++task) {
-        const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
-        const int64_t rows = std::min(kQueryBlock, queries - first);
+        const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kBackwardBlock;
+        const int64_t rows = std::min(kBackwardBlock, queries - first);
         const int64_t row0 = (b * heads + h) * queries + first;  // the block's first row of all (B, heads, Lq)
         auto weights = torch::from_blob(buffer.data(), {rows, keys}, q.options());
         // The products run on this task's thread: BLAS does not start threads of its own inside
@@ -165,15 +170,15 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     auto dk = torch::zeros({batch, keys, heads, dim}, q.options()), dv = torch::zeros_like(dk);
     const auto dq_heads = dq.transpose(1, 2), dk_heads = dk.transpose(1, 2), dv_heads = dv.transpose(1, 2);
     at::parallel_for(0, batch * heads, 1, [&](int64_t begin, int64_t end) {
-      const auto block_size = static_cast<size_t>(std::min(kQueryBlock, queries) * keys);
+      const auto block_size = static_cast<size_t>(std::min(kBackwardBlock, queries) * keys);
       std::vector<float> w_buffer(block_size), dp_buffer(block_size), kept_buffer(dropout > 0.0 ? block_size : 0);
-      std::vector<float> d_rows(static_cast<size_t>(kQueryBlock));
+      std::vector<float> d_rows(static_cast<size_t>(kBackwardBlock));
       for (int64_t task = begin; task < end; ++task) {
         const int64_t b = task / heads, h = task % heads;
         const auto k_bh = matrix_at(k, b, h, 0, keys, dim), v_bh = matrix_at(v, b, h, 0, keys, dim);
         auto dk_bh = matrix_at(dk_heads, b, h, 0, keys, dim), dv_bh = matrix_at(dv_heads, b, h, 0, keys, dim);
-        for (int64_t first = 0; first < queries; first += kQueryBlock) {
-          const int64_t rows = std::min(kQueryBlock, queries - first), row0 = task * queries + first;
+        for (int64_t first = 0; first < queries; first += kBackwardBlock) {
+          const int64_t rows = std::min(kBackwardBlock, queries - first), row0 = task * queries + first;
           const auto q_rows = matrix_at(q, b, h, first, rows, dim), d_out_rows = matrix_at(d_out, b, h, first, rows, dim);
           auto w = torch::from_blob(w_buffer.data(), {rows, keys}, q.options());
           auto dp = torch::from_blob(dp_buffer.data(), {rows, keys}, q.options());

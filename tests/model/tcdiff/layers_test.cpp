@@ -84,28 +84,37 @@ TEST(MultiHeadAttention, GradientsEqualTheTextbookFormulas) {
 }
 
 // Dropout inside the blocked attention is apply_dropout's mask of the full weights, in the
-// forward pass and, regenerated, in the backward pass.
-TEST(BlockedAttention, DropoutIsTheMaskOfTheFullWeights) {
+// forward pass and, regenerated, in the backward pass. 1100 queries: more than one block in
+// both passes (256 forward, 1024 backward), so dK and dV sum over blocks.
+void expect_dropout_of_the_full_weights(int64_t query_count, int64_t key_count) {
   torch::manual_seed(9);
   const double p = 0.3;
   const uint32_t seed = 1234;
-  const auto q = torch::randn({2, 3, 300, 8}).requires_grad_(), k = torch::randn({2, 3, 280, 8}).requires_grad_();
-  const auto v = torch::randn({2, 3, 280, 8}).requires_grad_();
-  auto key_bias = torch::zeros({2, 280});
-  key_bias[1].narrow(0, 200, 80) = -std::numeric_limits<float>::infinity();
-  const auto output_weights = torch::randn({2, 300, 24});
+  const auto q = torch::randn({2, 3, query_count, 8}).requires_grad_();
+  const auto k = torch::randn({2, 3, key_count, 8}).requires_grad_(), v = torch::randn({2, 3, key_count, 8}).requires_grad_();
+  auto key_bias = torch::zeros({2, key_count});
+  key_bias[1].narrow(0, key_count / 2, key_count - key_count / 2) = -std::numeric_limits<float>::infinity();
+  const auto output_weights = torch::randn({2, query_count, 24});
   const auto gradients = [&](const torch::Tensor& y) {
     return torch::autograd::grad({(y * output_weights).sum()}, {q, k, v});
   };
   const auto y = blocked_attention(q, k, v, key_bias, p, seed);
-  const auto weights = torch::softmax(torch::matmul(q, k.transpose(-1, -2)) + key_bias.view({2, 1, 1, 280}), -1);
-  const auto expected = torch::matmul(model::apply_dropout(weights, p, seed), v).transpose(1, 2).reshape({2, 300, 24});
+  const auto weights =
+      torch::softmax(torch::matmul(q, k.transpose(-1, -2)) + key_bias.view({2, 1, 1, key_count}), -1);
+  const auto expected =
+      torch::matmul(model::apply_dropout(weights, p, seed), v).transpose(1, 2).reshape({2, query_count, 24});
   EXPECT_TRUE(torch::allclose(y, expected, 1e-5, 1e-6)) << (y - expected).abs().max();
   EXPECT_FALSE(torch::allclose(y, blocked_attention(q, k, v, key_bias), 1e-2, 1e-2));  // dropout does act
   const auto fast = gradients(y), reference = gradients(expected);
   for (size_t i = 0; i < fast.size(); ++i) {
-    EXPECT_TRUE(torch::allclose(fast[i], reference[i], 1e-4, 1e-5)) << i << ": " << (fast[i] - reference[i]).abs().max();
+    EXPECT_TRUE(torch::allclose(fast[i], reference[i], 1e-4, 1e-5))
+        << query_count << " queries, gradient " << i << ": " << (fast[i] - reference[i]).abs().max();
   }
+}
+
+TEST(BlockedAttention, DropoutIsTheMaskOfTheFullWeights) {
+  expect_dropout_of_the_full_weights(300, 280);
+  expect_dropout_of_the_full_weights(1100, 60);
 }
 
 // Float32 rotates in one pass (model/tcdiff/cpu_kernels.h); float64 takes the libtorch
