@@ -18,6 +18,28 @@ namespace troupe::model::vector_math {
 // reassociating floating-point additions on its own.
 constexpr int64_t kLanes = 16;
 
+// One vector of kLanes floats (GCC's vector extension), for loops whose sums must stay in
+// registers: the compiler keeps arrays of these in vector registers where it would spill plain
+// float arrays. The helpers are always inlined, so the argument-passing ABI GCC warns about
+// (-Wpsabi, for the baseline clone) never occurs; sources defining their own helpers on Lanes
+// build with -Wno-psabi.
+using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+TROUPE_INLINE Lanes load_lanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+TROUPE_INLINE float lane_sum(Lanes v) {
+  float sum = 0.0f;
+  for (int64_t b = 0; b < kLanes; ++b) sum += v[b];
+  return sum;
+}
+#pragma GCC diagnostic pop
+
 TROUPE_INLINE float max_of(const float* x, int64_t n) {
   float lanes[kLanes];
   std::fill(lanes, lanes + kLanes, -std::numeric_limits<float>::infinity());

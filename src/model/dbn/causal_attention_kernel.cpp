@@ -49,19 +49,6 @@ TROUPE_INLINE void weighted_channel_sums(const float* w, const float* x, int64_t
 // pads its channels), with explicit vectors so that the group's sums stay in registers.
 constexpr int64_t kMaxRows = 5;
 static_assert(kKeyBlock == kLanes, "one padded key block is one vector");
-using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
-
-TROUPE_INLINE Lanes load_lanes(const float* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-TROUPE_INLINE float lane_sum(Lanes v) {
-  float sum = 0.0f;
-  for (int64_t b = 0; b < kLanes; ++b) sum += v[b];
-  return sum;
-}
 
 TROUPE_INLINE Lanes max_lanes(Lanes a, Lanes b) { return a > b ? a : b; }
 

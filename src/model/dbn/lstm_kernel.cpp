@@ -14,13 +14,6 @@ namespace {
 // A few sequences advance in lockstep, so that each row of W_hh, loaded once per step, feeds all
 // of them, and their gate sums stay in registers across the whole h_prev . W_hh product.
 constexpr int64_t kMaxGroup = 4;
-using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
-
-TROUPE_INLINE Lanes load_lanes(const float* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
 
 // gates[s][j, j + kBlocks * kLanes) = gates_in[s] + h_prev[s] W_hh^T there, for the group's
 // sequences s. kGroup * kBlocks independent sums hide the latency of the multiply-adds.
