@@ -58,7 +58,7 @@ void BM_GuidedSample50(benchmark::State& state, const std::string& preset, diffu
   motion::Normalizer normalizer = motion::Normalizer::fit(torch::randn({16, 151}));
   tcdiff::Denoiser model(config);
   model->eval();
-  diffusion::TrajectoryDiffusion diffusion(diffusion::denoiser_in(model, precision), normalizer);
+  diffusion::TrajectoryDiffusion diffusion(model, normalizer, precision);
   const auto music = torch::randn({1, 150, 876}), trajectory = torch::rand({1, 5, 150, 2}) * 2 - 1;
   for (auto _ : state) benchmark::DoNotOptimize(diffusion.sample(music, trajectory, {50, 1.0}, 2.0));
 }

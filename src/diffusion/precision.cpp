@@ -1,5 +1,7 @@
 #include "diffusion/precision.h"
 
+#include <ATen/CPUGeneratorImpl.h>
+
 #include "core/error.h"
 
 namespace troupe::diffusion {
@@ -21,12 +23,25 @@ void copy_cast(const torch::OrderedDict<std::string, torch::Tensor>& from,
     item.value().set_data(source.is_floating_point() ? source.to(dtype) : source.clone());
   }
 }
+
+// A denoiser of this config whose construction leaves the global random stream where it was.
+// Building a module draws its initial weights from that stream, after generate_dance seeded it;
+// the copy's weights are overwritten at once, so the draw is undone: otherwise a bf16 sample
+// would see other noise than the fp32 sample of the same seed and land as far from it as
+// another seed's dance does.
+tcdiff::Denoiser blank_denoiser(const tcdiff::TcdiffConfig& config) {
+  auto generator = at::detail::getDefaultCPUGenerator();
+  const auto state = generator.get_state();
+  tcdiff::Denoiser blank(config);
+  generator.set_state(state);
+  return blank;
+}
 }  // namespace
 
 tcdiff::Denoiser denoiser_in(const tcdiff::Denoiser& model, Precision precision) {
   if (precision == Precision::kFp32) return model;
   torch::NoGradGuard no_grad;
-  tcdiff::Denoiser copy(model->config());
+  auto copy = blank_denoiser(model->config());
   auto parameters = copy->named_parameters(), buffers = copy->named_buffers();
   copy_cast(model->named_parameters(), parameters, torch::kBFloat16);
   copy_cast(model->named_buffers(), buffers, torch::kBFloat16);

@@ -1,8 +1,8 @@
 #pragma once
 // The number format the denoiser runs in while sampling. bf16 keeps the weights and the
 // denoiser's activations in bfloat16, where this CPU's AVX-512 BF16 GEMMs (oneDNN) are about
-// 3x faster than fp32; the DDIM arithmetic, the trajectory write-back and the returned sample
-// stay fp32 (TrajectoryDiffusion casts at the denoiser's boundary). Training is fp32 only.
+// 2x faster than fp32; the DDIM arithmetic, the trajectory write-back and the last step, whose
+// x0 is the sample, stay fp32 (TrajectoryDiffusion). Training is fp32 only.
 #include <string>
 
 #include "model/tcdiff/denoiser.h"

@@ -6,11 +6,11 @@
 namespace troupe::diffusion {
 using torch::indexing::Slice;
 
-TrajectoryDiffusion::TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer)
+TrajectoryDiffusion::TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer, Precision precision)
     : denoiser_(std::move(denoiser)),
+      fast_denoiser_(precision == Precision::kFp32 ? nullptr : denoiser_in(denoiser_, precision)),
       normalizer_(std::move(normalizer)),
-      schedule_(NoiseSchedule::cosine(denoiser_->config().diffusion_steps)),
-      denoiser_dtype_(denoiser_->parameters().front().scalar_type()) {}
+      schedule_(NoiseSchedule::cosine(denoiser_->config().diffusion_steps)) {}
 
 torch::Tensor TrajectoryDiffusion::with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const {
   if (denoiser_->config().one_stage_baseline) return x;
@@ -38,22 +38,23 @@ MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const
   return motion_losses(predicted, x0, normalizer_, config, present);
 }
 
-tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(const torch::Tensor& music) {
+tcdiff::EncodedMusic TrajectoryDiffusion::encode_for_guidance(tcdiff::Denoiser& denoiser, const torch::Tensor& music) {
   const int64_t B = music.size(0);
   const auto bool_options = torch::TensorOptions().dtype(torch::kBool).device(music.device());
   const auto keep = torch::cat({torch::ones({B}, bool_options), torch::zeros({B}, bool_options)});
-  auto encoded = denoiser_->encode_music(torch::cat({music, music}).to(denoiser_dtype_), keep);
-  denoiser_->cache_music_keys_values(encoded);  // every step reuses them
+  const auto dtype = denoiser->parameters().front().scalar_type();
+  auto encoded = denoiser->encode_music(torch::cat({music, music}).to(dtype), keep);
+  denoiser->cache_music_keys_values(encoded);  // every step reuses them
   return encoded;
 }
 
-torch::Tensor TrajectoryDiffusion::guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music,
-                                             int64_t t, double weight, const torch::Tensor& present) {
+torch::Tensor TrajectoryDiffusion::guided_x0(tcdiff::Denoiser& denoiser, const torch::Tensor& x_t,
+                                             const tcdiff::EncodedMusic& guidance_music, int64_t t, double weight,
+                                             const torch::Tensor& present) {
   const int64_t B = x_t.size(0);
   const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
   const auto both_present = present.defined() ? torch::cat({present, present}) : torch::Tensor();
-  const auto both = denoiser_->denoise(torch::cat({x_t, x_t}).to(denoiser_dtype_), guidance_music, times, both_present)
-                        .to(x_t.scalar_type());
+  const auto both = denoiser->denoise(torch::cat({x_t, x_t}), guidance_music, times, both_present).to(x_t.scalar_type());
   const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
   return unconditional + weight * (conditional - unconditional);
 }
@@ -80,8 +81,12 @@ torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torc
                                  known_prefix.size(3) != shape[3])) {
     throw Error("known frames for inpainting must be (batch, dancers, <= window, frame_dim) like the sample");
   }
-  const auto guidance_music = encode_for_guidance(music);  // the same for every step
+  // The same music for every step; with a bf16 copy, encoded by it too for all steps but the last.
+  const auto guidance_music = encode_for_guidance(music);
+  const int64_t last_t = ddim_time_pairs(schedule_.steps(), options.steps).back().first;
+  const auto fast_music = fast_denoiser_ ? encode_for_guidance(fast_denoiser_, music) : tcdiff::EncodedMusic{};
   const auto predict = [&](const torch::Tensor& x_t, int64_t t) {
+    if (fast_denoiser_ && t != last_t) return guided_x0(fast_denoiser_, x_t, fast_music, t, guidance_weight, present);
     return guided_x0(x_t, guidance_music, t, guidance_weight, present);
   };
   // The trajectory is the condition: written into x_T and back after every step, so the

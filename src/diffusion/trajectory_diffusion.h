@@ -9,6 +9,7 @@
 
 #include "diffusion/ddim.h"
 #include "diffusion/losses.h"
+#include "diffusion/precision.h"
 #include "diffusion/schedule.h"
 #include "model/tcdiff/denoiser.h"
 #include "motion/normalizer.h"
@@ -17,7 +18,10 @@ namespace troupe::diffusion {
 
 class TrajectoryDiffusion {
  public:
-  TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer);
+  // With kBf16, sampling runs every DDIM step but the last in a bf16 copy of the denoiser
+  // (diffusion/precision.h) and the last, whose x0 is the sample, in `denoiser` itself: bf16's
+  // rounding then stays out of the sample (docs/tcdiff.md "bf16 sampling").
+  TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer, Precision precision = Precision::kFp32);
 
   // x_t = sqrt(abar_t) x0 + sqrt(1 - abar_t) noise, with the clean trajectory of x0 written back
   // (unless the config asks for the one-stage baseline). x0, noise (B, C, S, 151); t (B,).
@@ -27,13 +31,19 @@ class TrajectoryDiffusion {
   // x0 (B, C, S, 151) normalized, music (B, S, F), present (B, C) or undefined.
   MotionLosses training_losses(const torch::Tensor& x0, const torch::Tensor& music, const torch::Tensor& present = {});
 
-  // Music encoded for guidance: the B samples with music, then the same B without (2B rows),
-  // in the denoiser's precision (diffusion/precision.h).
-  tcdiff::EncodedMusic encode_for_guidance(const torch::Tensor& music);
-  // unconditional + w (conditional - unconditional), both branches in one batched forward. The
-  // denoiser sees x_t in its own precision; the result is in x_t's.
+  // Music encoded for guidance by `denoiser` (by default the fp32 one): the B samples with music,
+  // then the same B without (2B rows), in that denoiser's dtype.
+  tcdiff::EncodedMusic encode_for_guidance(const torch::Tensor& music) { return encode_for_guidance(denoiser_, music); }
+  tcdiff::EncodedMusic encode_for_guidance(tcdiff::Denoiser& denoiser, const torch::Tensor& music);
+  // unconditional + w (conditional - unconditional), both branches in one batched forward of the
+  // denoiser that encoded `guidance_music`; x_t and the result fp32.
   torch::Tensor guided_x0(const torch::Tensor& x_t, const tcdiff::EncodedMusic& guidance_music, int64_t t,
-                          double weight, const torch::Tensor& present = {});
+                          double weight, const torch::Tensor& present = {}) {
+    return guided_x0(denoiser_, x_t, guidance_music, t, weight, present);
+  }
+  torch::Tensor guided_x0(tcdiff::Denoiser& denoiser, const torch::Tensor& x_t,
+                          const tcdiff::EncodedMusic& guidance_music, int64_t t, double weight,
+                          const torch::Tensor& present = {});
 
   // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
   // normalized) exactly. With `known_prefix` (B, C, K, 151, normalized) the first K frames are
@@ -53,10 +63,10 @@ class TrajectoryDiffusion {
   torch::Tensor with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const;
   torch::Tensor with_known_prefix(const torch::Tensor& x, const torch::Tensor& known, int64_t t) const;
   tcdiff::Denoiser denoiser_;
+  // The bf16 copy that samples all steps but the last; null for fp32 sampling.
+  tcdiff::Denoiser fast_denoiser_{nullptr};
   motion::Normalizer normalizer_;
   NoiseSchedule schedule_;
-  // fp32, or bf16 for a denoiser_in(.., kBf16) copy; read once, not from the parameter list per step.
-  torch::ScalarType denoiser_dtype_;
 };
 
 }  // namespace troupe::diffusion

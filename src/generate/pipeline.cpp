@@ -137,8 +137,7 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
   const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
   const auto trajectory = data::pad_dancers(
       xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1);  // (1, C, T, 2)
-  diffusion::TrajectoryDiffusion diffusion(diffusion::denoiser_in(models.motion.model, options.precision),
-                                           models.motion.data.normalizer);
+  diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer, options.precision);
   auto motion = torch::zeros({1, dancers, frames, motion::kFrameDim}, torch::kFloat32);
   const std::vector<int64_t> starts = covering_starts(frames, window, window - options.overlap_frames);
   int64_t generated_until = 0;

@@ -223,20 +223,31 @@ TEST(Precision, Bf16SampleStaysCloseToFp32AndLeavesTheModelFp32) {
   tcdiff::Denoiser model(tiny_config(16));
   model->eval();
   EXPECT_EQ(denoiser_in(model, Precision::kFp32).ptr(), model.ptr());
-  TrajectoryDiffusion fp32(model, f.normalizer), bf16(denoiser_in(model, Precision::kBf16), f.normalizer);
-  const auto sample_with = [&](TrajectoryDiffusion& diffusion) {
+  TrajectoryDiffusion fp32(model, f.normalizer), bf16(model, f.normalizer, Precision::kBf16);
+  const auto sample_with = [&](TrajectoryDiffusion& diffusion, int64_t steps) {
     torch::manual_seed(8);
-    return diffusion.sample(f.music, f.trajectory(), DdimOptions{10, 1.0}, 2.0);
+    return diffusion.sample(f.music, f.trajectory(), DdimOptions{steps, 1.0}, 2.0);
   };
-  const auto reference = sample_with(fp32), fast = sample_with(bf16);
+  const auto reference = sample_with(fp32, 10), fast = sample_with(bf16, 10);
   for (const auto& p : model->parameters()) ASSERT_EQ(p.scalar_type(), torch::kFloat32);
-  EXPECT_EQ(bf16.denoiser()->parameters().front().scalar_type(), torch::kBFloat16);
   ASSERT_EQ(fast.scalar_type(), torch::kFloat32);
   EXPECT_TRUE(torch::equal(fast.index({"...", Slice(4, 6)}), f.trajectory())) << "the path stays exact in fp32";
   const double relative = ((fast - reference).norm() / reference.norm()).item<double>();
   std::cout << "[ bf16     ] relative error of the sample " << relative << "\n";
-  EXPECT_GT(relative, 0.0) << "the copy must really run in bf16";
+  EXPECT_GT(relative, 0.0) << "the first nine steps must really run in bf16";
   EXPECT_LT(relative, 0.05);
+  EXPECT_TRUE(torch::equal(sample_with(bf16, 1), sample_with(fp32, 1))) << "the last step runs in fp32";
+}
+
+// Making the bf16 copy draws no random numbers: its sample sees the noise the fp32 sample of the
+// same seed sees.
+TEST(Precision, TheBf16CopyLeavesTheRandomStreamAlone) {
+  tcdiff::Denoiser model(tiny_config(16));
+  torch::manual_seed(3);
+  const auto expected = torch::rand({8});
+  torch::manual_seed(3);
+  denoiser_in(model, Precision::kBf16);
+  EXPECT_TRUE(torch::equal(torch::rand({8}), expected));
 }
 
 TEST(Precision, NamesParse) {

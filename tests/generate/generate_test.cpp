@@ -113,16 +113,15 @@ TEST(Generate, TheSameSeedGivesTheSameDanceAndAnotherSeedAnother) {
   EXPECT_FALSE(torch::allclose(other.poses, planned_dance().poses));
 }
 
-// bf16 follows the same path exactly and gives a finite dance of its own. How far it lands from
-// the fp32 dance of the same seed is printed, next to another seed's distance: with the bundled
-// model they were equal (docs/tcdiff.md "bf16 sampling"), so no closeness is asserted here.
-TEST(Generate, Bf16DancesAlongTheSamePath) {
+// bf16 follows the same path exactly and stays close to the fp32 dance of the same seed: with
+// the bundled model, 0.0021 m mean joint distance against 0.050 m for another seed's fp32 dance
+// (docs/tcdiff.md "bf16 sampling").
+TEST(Generate, Bf16DancesCloseToTheFp32DanceOfItsSeed) {
   GenerateOptions options = planned(3, 1);
   options.precision = diffusion::Precision::kBf16;
   const Dance fast = generate_dance(song().audio, "test song", models(), options);
   const Dance& reference = planned_dance();
   EXPECT_TRUE(torch::equal(fast.trans.narrow(-1, 0, 2), reference.trans.narrow(-1, 0, 2)));
-  EXPECT_TRUE(torch::isfinite(fast.joints).all().item<bool>());
   const Dance other_seed = generate_dance(song().audio, "test song", models(), planned(3, 2));
   const auto distance = [&](const Dance& dance) {
     return (dance.joints - reference.joints).norm(2, -1).mean().item<double>();
@@ -130,6 +129,7 @@ TEST(Generate, Bf16DancesAlongTheSamePath) {
   std::printf("mean joint distance to the fp32 dance: bf16 %.4f m, another seed %.4f m\n", distance(fast),
               distance(other_seed));
   EXPECT_GT(distance(fast), 0.0) << "the dance must really be sampled in bf16";
+  EXPECT_LT(distance(fast), 0.1 * distance(other_seed));
 }
 
 TEST(Generate, WithoutAPlanTheNavigatorWritesTheTrajectories) {

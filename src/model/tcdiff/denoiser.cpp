@@ -44,13 +44,15 @@ torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic
               x_t.sizes(), " and ", music.tokens.sizes());
   model::check_present(present, B, C, "denoiser input");
 
-  // Individual agents -> group agent -> + who is who.
-  auto tokens = input_projection_(x_t);  // (B, C, S, d)
+  // Individual agents -> group agent -> + who is who. The body runs in its weights' dtype; x_t
+  // may be fp32 over a bf16 body, and the trajectory is read from it unrounded.
+  const auto body_dtype = input_projection_->weight.scalar_type();
+  auto tokens = input_projection_(x_t.to(body_dtype));  // (B, C, S, d)
   if (fusion_projection_) tokens = fusion_projection_(tokens, present);
   tokens = tokens + dancer_identity_(torch::arange(C, x_t.device())).view({1, C, 1, d});
 
   // Conditions: the music and the diffusion time; memory = [music tokens ; 2 time tokens].
-  const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d).to(x_t.scalar_type()));
+  const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d).to(body_dtype));
   const auto time_vector = to_time_vector_(time_hidden) + music.pooled;  // (B, d), drives FiLM
   const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
   const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});

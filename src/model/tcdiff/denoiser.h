@@ -20,8 +20,9 @@ class DenoiserImpl : public torch::nn::Module {
   // x_t (B, C, S, 151) noisy motion with the clean trajectory in channels 4-5,
   // music (B, S, F), t (B,) integer diffusion times, keep_music (B,) bool, present (B, C) bool
   // (false: a padding dancer, model/dancer_mask.h) or undefined (all real)
-  // -> x0 prediction (B, C, S, 151). A real dancer's prediction does not depend on what the
-  // padding dancers hold; theirs is meaningless.
+  // -> x0 prediction (B, C, S, 151), in the weights' dtype. A real dancer's prediction does not
+  // depend on what the padding dancers hold; theirs is meaningless. x_t may be fp32 for a bf16
+  // denoiser: the trajectory is read from it before the cast.
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& music, const torch::Tensor& t,
                         const torch::Tensor& keep_music, const torch::Tensor& present = {});
   // The same in two halves, so a sampler encodes the music once for all its steps:

@@ -39,8 +39,10 @@ FootworkAdaptorImpl::FootworkAdaptorImpl(const TcdiffConfig& config) {
 torch::Tensor FootworkAdaptorImpl::forward(const torch::Tensor& raw, const torch::Tensor& time,
                                            const torch::Tensor& music, const torch::Tensor& trajectory) {
   const int64_t C = raw.size(1), S = raw.size(2);
-  // v_t = p_t - p_{t-1} per dancer, v_0 = 0: the footwork each dancer's path asks for.
-  const auto displacement = torch::cat({torch::zeros_like(trajectory.narrow(2, 0, 1)), torch::diff(trajectory, 1, 2)}, 2);
+  // v_t = p_t - p_{t-1} per dancer, v_0 = 0: the footwork each dancer's path asks for. Taken
+  // in the trajectory's dtype (fp32 under a bf16 model), then rounded once to the model's.
+  const auto displacement = torch::cat({torch::zeros_like(trajectory.narrow(2, 0, 1)), torch::diff(trajectory, 1, 2)}, 2)
+                                .to(raw.scalar_type());
   const auto context = to_context_(torch::cat({time.unsqueeze(1).unsqueeze(1).expand({-1, C, S, -1}),
                                                music.unsqueeze(1).expand({-1, C, -1, -1}),
                                                displacement_embedding_(displacement)},
