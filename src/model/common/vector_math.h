@@ -75,6 +75,9 @@ TROUPE_INLINE float sum_of(const float* x, int64_t n) {
   return sum;
 }
 
+// x[j] <- e^(x[j] - shift) for x[j] <= shift (exp_nonpositive below); returns their sum.
+TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift);
+
 // y[j] += a * x[j]
 TROUPE_INLINE void axpy(float a, const float* __restrict x, float* __restrict y, int64_t n) {
   for (int64_t j = 0; j < n; ++j) y[j] += a * x[j];
@@ -102,6 +105,24 @@ TROUPE_INLINE float exp_nonpositive(float x) {
   float two_to_n;
   std::memcpy(&two_to_n, &bits, sizeof two_to_n);
   return underflows ? 0.0f : p * two_to_n;
+}
+
+TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift) {
+  float lanes[kLanes] = {};
+  int64_t j = 0;
+  for (; j + kLanes <= n; j += kLanes) {
+    for (int64_t b = 0; b < kLanes; ++b) {
+      x[j + b] = exp_nonpositive(x[j + b] - shift);
+      lanes[b] += x[j + b];
+    }
+  }
+  for (; j < n; ++j) {
+    x[j] = exp_nonpositive(x[j] - shift);
+    lanes[0] += x[j];
+  }
+  float sum = 0.0f;
+  for (float lane : lanes) sum += lane;
+  return sum;
 }
 
 // The logistic function, 1 / (1 + e^-x), through e^-|x| so that exp never overflows.

@@ -13,30 +13,38 @@ namespace {
 
 using namespace model::vector_math;
 
-// Queries per task. Of 32, 64, 128 and 256 rows, 256 was the fastest for a paper-size guided
-// self-attention, (2, 8, 750, 64): 14.7-15.9 ms against 19.5-22.4 ms for the libtorch version on
-// 2 threads (768 KB of scores per task); it still splits into 48 tasks for the threads.
-constexpr int64_t kQueryBlock = 256;
-// The backward pass takes up to this many queries of a (sample, head) at once, all 750 at the
-// paper size: dK and dV are then one product each instead of a sum over blocks. Against blocks
-// of 256, a paper-size training step took 3.46 / 3.09 / 3.08 s against 3.68 / 3.28 / 3.28 s
-// (alternating pairs, bench_tcdiff BM_TrainStepPaper); its buffers are 3 x 2.25 MB per thread.
-constexpr int64_t kBackwardBlock = 1024;
+// Queries per task, forward and backward: all 750 of a (sample, head) at the paper size. In the
+// backward pass dK and dV are then one product each instead of a sum over blocks: a paper-size
+// training step took 3.46 / 3.09 / 3.08 s against 3.68 / 3.28 / 3.28 s with blocks of 256
+// (alternating pairs, bench_tcdiff BM_TrainStepPaper). In the forward pass, a guided paper-size
+// self-attention (2, 8, 750, 64) on 2 threads took 10.1 ms against 10.3 / 10.7 / 10.8 / 11.2 ms
+// for blocks of 384 / 256 / 192 / 128 (best of 80 calls each, interleaved). The buffers are
+// up to 3 x 2.25 MB per thread.
+constexpr int64_t kQueryBlock = 1024;
 
-// Each row of s (rows x n, leading dimension n) -> softmax(row + bias), in place, with the row's
-// log-sum-exp into log_sum_exp (rows); bias (n) or null.
+// Each row of s (rows x n, leading dimension n) -> e^(row + bias - max), in place: the softmax
+// weights times the row's sum of them, which goes into `sums`; the row's log-sum-exp goes into
+// log_sum_exp; bias (n) or null. The caller divides the row's product with v by its sum, d values
+// instead of n weights.
 TROUPE_VECTOR_CLONES
-void softmax_rows(float* s, int64_t rows, int64_t n, const float* bias, float* log_sum_exp) {
+void exponentiate_rows(float* s, int64_t rows, int64_t n, const float* bias, float* sums, float* log_sum_exp) {
   for (int64_t r = 0; r < rows; ++r) {
     float* x = s + r * n;
     if (bias != nullptr) {
       for (int64_t j = 0; j < n; ++j) x[j] += bias[j];
     }
     const float max = max_of(x, n);
-    for (int64_t j = 0; j < n; ++j) x[j] = exp_nonpositive(x[j] - max);
-    const float total = sum_of(x, n), scale = 1.0f / total;
-    for (int64_t j = 0; j < n; ++j) x[j] *= scale;
-    log_sum_exp[r] = max + std::log(total);
+    sums[r] = exponentiate_and_sum(x, n, max);
+    log_sum_exp[r] = max + std::log(sums[r]);
+  }
+}
+
+// Row r of the (rows, dim) matrix at x (row stride `stride`) divided by sums[r].
+TROUPE_VECTOR_CLONES
+void divide_rows(float* x, int64_t rows, int64_t dim, int64_t stride, const float* sums) {
+  for (int64_t r = 0; r < rows; ++r) {
+    const float scale = 1.0f / sums[r];
+    for (int64_t c = 0; c < dim; ++c) x[r * stride + c] *= scale;
   }
 }
 
@@ -133,21 +141,24 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     auto log_sum_exp = torch::empty({batch, heads, queries}, q.options());
     const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
     const model::MaskParameters mask(dropout, static_cast<uint32_t>(seed));
-    const int64_t blocks = (queries + kBackwardBlock - 1) / kBackwardBlock;
+    const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
     at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
-      std::vector<float> buffer(static_cast<size_t>(std::min(kBackwardBlock, queries) * keys));
+      std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
+      std::vector<float> sums(static_cast<size_t>(kQueryBlock));
       for (int64_t task = begin; task < end; ++task) {
-        const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kBackwardBlock;
-        const int64_t rows = std::min(kBackwardBlock, queries - first);
+        const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
+        const int64_t rows = std::min(kQueryBlock, queries - first);
         const int64_t row0 = (b * heads + h) * queries + first;  // the block's first row of all (B, heads, Lq)
         auto weights = torch::from_blob(buffer.data(), {rows, keys}, q.options());
         // The products run on this task's thread: BLAS does not start threads of its own inside
         // a parallel region.
         at::mm_out(weights, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
-        softmax_rows(buffer.data(), rows, keys, bias_of(bias, b, keys), log_sum_exp.data_ptr<float>() + row0);
+        exponentiate_rows(buffer.data(), rows, keys, bias_of(bias, b, keys), sums.data(),
+                          log_sum_exp.data_ptr<float>() + row0);
         if (dropout > 0.0) multiply_by_mask(mask, row0 * keys, rows * keys, buffer.data(), buffer.data());
         auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
         at::mm_out(rows_out, weights, matrix_at(v, b, h, 0, keys, dim));
+        divide_rows(rows_out.data_ptr<float>(), rows, dim, rows_out.stride(0), sums.data());
       }
     });
     ctx->save_for_backward({q, k, v, bias, out, log_sum_exp});
@@ -170,15 +181,15 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     auto dk = torch::zeros({batch, keys, heads, dim}, q.options()), dv = torch::zeros_like(dk);
     const auto dq_heads = dq.transpose(1, 2), dk_heads = dk.transpose(1, 2), dv_heads = dv.transpose(1, 2);
     at::parallel_for(0, batch * heads, 1, [&](int64_t begin, int64_t end) {
-      const auto block_size = static_cast<size_t>(std::min(kBackwardBlock, queries) * keys);
+      const auto block_size = static_cast<size_t>(std::min(kQueryBlock, queries) * keys);
       std::vector<float> w_buffer(block_size), dp_buffer(block_size), kept_buffer(dropout > 0.0 ? block_size : 0);
-      std::vector<float> d_rows(static_cast<size_t>(kBackwardBlock));
+      std::vector<float> d_rows(static_cast<size_t>(kQueryBlock));
       for (int64_t task = begin; task < end; ++task) {
         const int64_t b = task / heads, h = task % heads;
         const auto k_bh = matrix_at(k, b, h, 0, keys, dim), v_bh = matrix_at(v, b, h, 0, keys, dim);
         auto dk_bh = matrix_at(dk_heads, b, h, 0, keys, dim), dv_bh = matrix_at(dv_heads, b, h, 0, keys, dim);
-        for (int64_t first = 0; first < queries; first += kBackwardBlock) {
-          const int64_t rows = std::min(kBackwardBlock, queries - first), row0 = task * queries + first;
+        for (int64_t first = 0; first < queries; first += kQueryBlock) {
+          const int64_t rows = std::min(kQueryBlock, queries - first), row0 = task * queries + first;
           const auto q_rows = matrix_at(q, b, h, first, rows, dim), d_out_rows = matrix_at(d_out, b, h, first, rows, dim);
           auto w = torch::from_blob(w_buffer.data(), {rows, keys}, q.options());
           auto dp = torch::from_blob(dp_buffer.data(), {rows, keys}, q.options());

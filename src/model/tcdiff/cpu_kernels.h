@@ -16,9 +16,9 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
 // The plain version materialises (B, heads, Lq, Lk) scores: at the paper size (C = 5 dancers x
 // 150 frames = 750 tokens, 8 heads, both guidance branches) that is 36 MB per self-attention,
 // written and read three times from main memory, and training keeps them (and the weights)
-// for the backward pass. Here each task scores a block of queries into a buffer that stays in
-// the core's cache, applies the softmax in place with a vectorised exp, and multiplies by v, so
-// no score tensor is ever allocated. Only each row's log-sum-exp is kept: the backward pass
+// for the backward pass. Here each task scores a block of queries into a buffer of its own,
+// exponentiates it in place with a vectorised exp, multiplies by v and divides each row of the
+// product by its sum of weights, so no score tensor is ever allocated. Only each row's log-sum-exp is kept: the backward pass
 // recomputes a block's weights from it, as flash attention does.
 // Dropout (probability `dropout`, 0 for none) is model::Dropout's counter-based mask of the
 // (B, heads, Lq, Lk) weights with `seed`, the mask apply_dropout(weights, dropout, seed) uses,
