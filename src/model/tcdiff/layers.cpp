@@ -33,10 +33,10 @@ torch::Tensor softmax_last_dim(torch::Tensor& scores) {
 
 MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim, int64_t heads, double dropout) : heads_(heads) {
   TORCH_CHECK(dim % heads == 0 && (dim / heads) % 2 == 0, "attention: dim must split into even-sized heads");
-  to_q_ = register_module("to_q", nn::Linear(dim, dim));
-  to_k_ = register_module("to_k", nn::Linear(dim, dim));
-  to_v_ = register_module("to_v", nn::Linear(dim, dim));
-  to_out_ = register_module("to_out", nn::Linear(dim, dim));
+  to_q_ = register_module("to_q", LinearOneDnn(dim, dim));
+  to_k_ = register_module("to_k", LinearOneDnn(dim, dim));
+  to_v_ = register_module("to_v", LinearOneDnn(dim, dim));
+  to_out_ = register_module("to_out", LinearOneDnn(dim, dim));
   attention_dropout_ = register_module("attention_dropout", model::Dropout(dropout));
 }
 
@@ -79,6 +79,16 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   return to_out_(out);
 }
 
+torch::Tensor LinearOneDnnImpl::forward(const torch::Tensor& x) {
+  if (torch::GradMode::is_enabled() || !torch::hasMKLDNN() || !cpu_float32({&x, &weight})) {
+    return torch::nn::LinearImpl::forward(x);
+  }
+  auto sizes = x.sizes().vec();
+  sizes.back() = weight.size(0);
+  const auto rows = x.reshape({-1, x.size(-1)}).contiguous();
+  return torch::mkldnn_linear(rows.to_mkldnn(), weight, bias).to_dense().view(sizes);
+}
+
 torch::Tensor LayerNormFp32Impl::forward(const torch::Tensor& x) {
   if (x.scalar_type() == torch::kFloat32) return torch::nn::LayerNormImpl::forward(x);
   const auto fp32 = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat32) : t; };
@@ -96,8 +106,8 @@ torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& tim
 }
 
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
-  net_ = register_module("net", nn::Sequential(nn::Linear(dim, hidden), nn::GELU(), model::Dropout(dropout),
-                                               nn::Linear(hidden, dim)));
+  net_ = register_module("net", nn::Sequential(LinearOneDnn(dim, hidden), nn::GELU(), model::Dropout(dropout),
+                                               LinearOneDnn(hidden, dim)));
 }
 
 torch::Tensor FeedForwardImpl::forward(const torch::Tensor& x) { return net_->forward(x); }

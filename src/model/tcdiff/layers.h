@@ -22,6 +22,17 @@ struct KeysValues {
   KeysValues followed_by(const KeysValues& more) const;  // concatenated along Lk
 };
 
+// torch::nn::Linear (the same parameters) whose CPU float32 inference runs on oneDNN's inner
+// product instead of the BLAS: 1500 x 512 x 512, the denoiser's commonest product at the paper
+// size, took 2.2-2.4 ms against 2.5-2.7 ms (2 threads, docs/tcdiff.md "Speed"). With gradients,
+// on other devices and dtypes, or without oneDNN in libtorch, it is nn::Linear.
+class LinearOneDnnImpl : public torch::nn::LinearImpl {
+ public:
+  using torch::nn::LinearImpl::LinearImpl;
+  torch::Tensor forward(const torch::Tensor& x);
+};
+TORCH_MODULE(LinearOneDnn);
+
 // Multi-head attention with rotary positions on queries and keys (a true relative encoding:
 // token t attends to token s by their frame distance).
 class MultiHeadAttentionImpl : public torch::nn::Module {
@@ -40,7 +51,7 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
  private:
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, L, d) -> (B, h, L, d/h)
   int64_t heads_;
-  torch::nn::Linear to_q_{nullptr}, to_k_{nullptr}, to_v_{nullptr}, to_out_{nullptr};
+  LinearOneDnn to_q_{nullptr}, to_k_{nullptr}, to_v_{nullptr}, to_out_{nullptr};
   model::Dropout attention_dropout_{nullptr};
 };
 TORCH_MODULE(MultiHeadAttention);

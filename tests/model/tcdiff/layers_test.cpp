@@ -133,6 +133,34 @@ TEST(Rotary, OnePassRotationAndItsGradientEqualTheOperations) {
   EXPECT_LT((g32.to(torch::kFloat64) - g64).abs().max().item<double>(), 1e-5);
 }
 
+// x W^T + b by a double-precision sum, for (B, L, in) inputs; and, with gradients, exactly
+// nn::Linear's result and gradients (the same operations).
+TEST(LinearOneDnn, EqualsTheLinearMapWithAndWithoutGradients) {
+  torch::manual_seed(4);
+  LinearOneDnn layer(48, 40);
+  const auto x = torch::randn({2, 37, 48});
+  const auto expected = (torch::matmul(x.to(torch::kFloat64), layer->weight.to(torch::kFloat64).t()) +
+                         layer->bias.to(torch::kFloat64)).to(torch::kFloat32);
+  {
+    torch::NoGradGuard no_grad;
+    const auto fast = layer(x);
+    ASSERT_EQ(fast.sizes(), (std::vector<int64_t>{2, 37, 40}));
+    EXPECT_TRUE(torch::allclose(fast, expected, 1e-5, 1e-5));
+    EXPECT_TRUE(torch::allclose(layer(x.transpose(0, 1)), expected.transpose(0, 1), 1e-5, 1e-5)) << "strided input";
+  }
+  const auto x_grad = x.clone().requires_grad_(true);
+  const auto y = layer(x_grad);
+  torch::nn::Linear plain(48, 40);
+  {
+    torch::NoGradGuard no_grad;
+    plain->weight.copy_(layer->weight);
+    plain->bias.copy_(layer->bias);
+  }
+  EXPECT_TRUE(torch::equal(y, plain(x)));
+  y.sum().backward();
+  EXPECT_TRUE(torch::allclose(x_grad.grad(), layer->weight.sum(0).expand({2, 37, 48}), 1e-5, 1e-5));
+}
+
 TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {
   torch::manual_seed(5);
   LayerNormFp32 norm(torch::nn::LayerNormOptions({16}));
