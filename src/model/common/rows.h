@@ -18,6 +18,10 @@ namespace troupe::model {
 // libtorch's generator).
 torch::Tensor map_row_chunks(const torch::Tensor& rows,
                              const std::function<torch::Tensor(const torch::Tensor&)>& layer);
+// The same for a layer of two row-aligned inputs, rows (R, F) and more_rows (R, G): each call
+// gets the same rows of both.
+torch::Tensor map_row_chunks(const torch::Tensor& rows, const torch::Tensor& more_rows,
+                             const std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&)>& layer);
 
 // layer: a module holder whose forward maps (rows, F) -> (rows, F'). Returns (..., F').
 template <typename Layer>

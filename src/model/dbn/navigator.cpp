@@ -82,6 +82,9 @@ torch::Tensor last_frames(const torch::Tensor& tokens, int64_t frames, int64_t c
 torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
                                                const torch::Tensor& present, int64_t outputs) {
   const auto count = outputs > 0 ? outputs : frames;
+  if (count == frames && !is_training() && !torch::GradMode::is_enabled()) {
+    return forward_every_frame(tokens, music, frames, present);
+  }
   const auto normed = norm_attention_(tokens);
   // Keys are every frame; queries, the residual and the MLP only the output frames.
   const auto queries = last_frames(normed + music, frames, count);
@@ -92,6 +95,33 @@ torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, cons
     return mlp_->forward(norm_mlp_(rows));
   });
   return h + dropout_(mlp.view(h.sizes()));
+}
+
+torch::Tensor TrajectoryAttentionImpl::forward_every_frame(const torch::Tensor& tokens, const torch::Tensor& music,
+                                                           int64_t frames, const torch::Tensor& present) {
+  const auto batch = tokens.size(0), count = tokens.size(1), hidden = tokens.size(2);
+  const auto token_rows = tokens.reshape({-1, hidden});
+  const double scale = 1.0 / std::sqrt(static_cast<double>(hidden / heads_));
+  const auto weight = torch::cat({key_->weight, value_->weight}), bias = torch::cat({key_->bias, value_->bias});
+  // [q | k | v] per token, (B, N, 3H); q = scale (x_q W^T + b) as in causal_attention.
+  const auto projected = model::map_row_chunks(token_rows, music.reshape({-1, hidden}),
+                                               [&](const torch::Tensor& rows, const torch::Tensor& music_rows) {
+                                                 const auto normed = norm_attention_(rows);
+                                                 const auto q = torch::addmm(query_->bias, normed + music_rows,
+                                                                             query_->weight.t(), scale, scale);
+                                                 return torch::cat({q, torch::addmm(bias, normed, weight.t())}, 1);
+                                               })
+                             .view({batch, count, 3 * hidden});
+  const auto y = causal_trajectory_attention(split_heads(projected.narrow(-1, 0, hidden)),
+                                             split_heads(projected.narrow(-1, hidden, hidden)),
+                                             split_heads(projected.narrow(-1, 2 * hidden, hidden)), lag_bias_,
+                                             present, frames);  // (B, heads, N, d), token-major memory
+  return model::map_row_chunks(token_rows, y.transpose(1, 2).reshape({-1, hidden}),
+                               [&](const torch::Tensor& rows, const torch::Tensor& attended) {
+                                 const auto h = rows + out_->forward(attended);
+                                 return h + mlp_->forward(norm_mlp_(h));
+                               })
+      .view({batch, count, hidden});
 }
 
 TrajectoryEncoderImpl::TrajectoryEncoderImpl(const DbnConfig& c) {

@@ -55,6 +55,10 @@ class TrajectoryAttentionImpl : public torch::nn::Module {
   torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in, int64_t frames,
                                  const torch::Tensor& present);
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, N, H) -> (B, heads, N, d)
+  // forward() in inference when every frame is an output (dropout off): the per-token work in
+  // two chunked calls around the attention kernel instead of five.
+  torch::Tensor forward_every_frame(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
+                                    const torch::Tensor& present);
 
   int64_t heads_;
   torch::nn::LayerNorm norm_attention_{nullptr}, norm_mlp_{nullptr};

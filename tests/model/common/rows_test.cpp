@@ -35,6 +35,19 @@ TEST(RowChunks, InferenceByChunksEqualsAllRowsAtOnce) {
   }
 }
 
+// The two-input form hands each call the same rows of both inputs.
+TEST(RowChunks, TwoInputsArriveRowAligned) {
+  const torch::NoGradGuard no_grad;
+  const Threads guard(3);
+  const auto a = torch::randn({301, 6}), b = torch::randn({301, 2});
+  const auto y = map_row_chunks(a, b, [](const torch::Tensor& a_rows, const torch::Tensor& b_rows) {
+    return torch::cat({a_rows * 2, b_rows}, 1);
+  });
+  EXPECT_TRUE(torch::equal(y, torch::cat({a * 2, b}, 1)));
+  EXPECT_THROW(map_row_chunks(a, b.narrow(0, 0, 300), [](const torch::Tensor& x, const torch::Tensor&) { return x; }),
+               c10::Error);
+}
+
 TEST(RowChunks, ChunksGoToSeveralThreadsOnlyInInference) {
   const Threads guard(2);
   const auto x = torch::randn({256, 4});

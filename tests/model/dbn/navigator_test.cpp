@@ -180,6 +180,28 @@ TEST(DanceBeatNavigator, OnlyTheLastOutputsAreTheFullCallsLastFrames) {
   EXPECT_THROW(model->forward(traj, music, present, -1), Error);
 }
 
+// Inference without gradients runs each attention block's per-token work in two chunked calls
+// (forward_every_frame); with gradients it takes the training path. Both give the same outputs,
+// on 2 threads so that the rows really split into chunks.
+TEST(DanceBeatNavigator, InferenceWithoutGradientsEqualsTheTrainingPath) {
+  const int threads = torch::get_num_threads();
+  torch::set_num_threads(2);
+  auto model = tiny_model();
+  const auto& c = model->config();
+  randomize_lag_bias(model);
+  const auto traj = random_trajectories(2, 3, c.window);
+  const auto music = random_music(2, c.window + c.step, c);
+  const auto present = torch::tensor({true, true, true, true, false, true}).view({2, 3});
+  const auto with_gradients = model->forward(traj, music, present).detach();
+  torch::Tensor without;
+  {
+    torch::NoGradGuard no_grad;
+    without = model->forward(traj, music, present);
+  }
+  torch::set_num_threads(threads);
+  expect_close(without, with_gradients, 1e-5);
+}
+
 TEST(DanceBeatNavigator, RejectsInputsOfTheWrongShape) {
   auto model = tiny_model();
   const auto& c = model->config();
