@@ -75,9 +75,6 @@ TROUPE_INLINE float sum_of(const float* x, int64_t n) {
   return sum;
 }
 
-// x[j] <- e^(x[j] - shift) for x[j] <= shift (exp_nonpositive below); returns their sum.
-TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift);
-
 // y[j] += a * x[j]
 TROUPE_INLINE void axpy(float a, const float* __restrict x, float* __restrict y, int64_t n) {
   for (int64_t j = 0; j < n; ++j) y[j] += a * x[j];
@@ -107,6 +104,7 @@ TROUPE_INLINE float exp_nonpositive(float x) {
   return underflows ? 0.0f : p * two_to_n;
 }
 
+// x[j] <- e^(x[j] - shift) for x[j] <= shift; returns their sum.
 TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift) {
   float lanes[kLanes] = {};
   int64_t j = 0;

@@ -48,6 +48,10 @@ torch::Tensor TrajectoryAttentionImpl::split_heads(const torch::Tensor& x) const
   return x.view({x.size(0), x.size(1), heads_, -1}).transpose(1, 2);
 }
 
+KeyValueProjection TrajectoryAttentionImpl::key_value_projection() const {
+  return {torch::cat({key_->weight, value_->weight}).t(), torch::cat({key_->bias, value_->bias})};
+}
+
 torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in,
                                                         int64_t frames, const torch::Tensor& present) {
   const auto batch = queries_in.size(0), tokens = queries_in.size(1), hidden = queries_in.size(-1);
@@ -57,10 +61,10 @@ torch::Tensor TrajectoryAttentionImpl::causal_attention(const torch::Tensor& que
   const auto q = split_heads(model::map_row_chunks(queries_in.reshape({-1, hidden}), [&](const torch::Tensor& rows) {
                                return torch::addmm(query_->bias, rows, query_->weight.t(), scale, scale);
                              }).view({batch, tokens, hidden}));
-  // Keys and values in one product, the two weights side by side; k and v are views of its halves.
-  const auto weight = torch::cat({key_->weight, value_->weight}), bias = torch::cat({key_->bias, value_->bias});
+  // Keys and values in one product; k and v are views of its halves.
+  const auto project = key_value_projection();
   const auto keys_values = model::map_row_chunks(keys_in.reshape({-1, hidden}), [&](const torch::Tensor& rows) {
-                             return torch::addmm(bias, rows, weight.t());
+                             return project(rows);
                            }).view({batch, -1, 2 * hidden});
   const auto k = split_heads(keys_values.narrow(-1, 0, hidden));
   const auto v = split_heads(keys_values.narrow(-1, hidden, hidden));
@@ -102,14 +106,14 @@ torch::Tensor TrajectoryAttentionImpl::forward_every_frame(const torch::Tensor& 
   const auto batch = tokens.size(0), count = tokens.size(1), hidden = tokens.size(2);
   const auto token_rows = tokens.reshape({-1, hidden});
   const double scale = 1.0 / std::sqrt(static_cast<double>(hidden / heads_));
-  const auto weight = torch::cat({key_->weight, value_->weight}), bias = torch::cat({key_->bias, value_->bias});
+  const auto project = key_value_projection();
   // [q | k | v] per token, (B, N, 3H); q = scale (x_q W^T + b) as in causal_attention.
   const auto projected = model::map_row_chunks(token_rows, music.reshape({-1, hidden}),
                                                [&](const torch::Tensor& rows, const torch::Tensor& music_rows) {
                                                  const auto normed = norm_attention_(rows);
                                                  const auto q = torch::addmm(query_->bias, normed + music_rows,
                                                                              query_->weight.t(), scale, scale);
-                                                 return torch::cat({q, torch::addmm(bias, normed, weight.t())}, 1);
+                                                 return torch::cat({q, project(normed)}, 1);
                                                })
                              .view({batch, count, 3 * hidden});
   const auto y = causal_trajectory_attention(split_heads(projected.narrow(-1, 0, hidden)),

@@ -33,6 +33,13 @@ class MusicEncoderImpl : public torch::nn::Module {
 };
 TORCH_MODULE(MusicEncoder);
 
+// Keys and values in one product, rows (R, H) -> [k | v] (R, 2H): the two weights side by side,
+// transposed, and the two biases.
+struct KeyValueProjection {
+  torch::Tensor weight_t, bias;
+  torch::Tensor operator()(const torch::Tensor& rows) const { return torch::addmm(bias, rows, weight_t); }
+};
+
 // One trajectory-attention block, Eq. 3, as a pre-LN residual block:
 //   h <- h + CausalAttention(queries from LN(h) + M, keys/values from LN(h), bias B, causal mask)
 //   h <- h + MLP(LN(h))
@@ -55,6 +62,7 @@ class TrajectoryAttentionImpl : public torch::nn::Module {
   torch::Tensor causal_attention(const torch::Tensor& queries_in, const torch::Tensor& keys_in, int64_t frames,
                                  const torch::Tensor& present);
   torch::Tensor split_heads(const torch::Tensor& x) const;  // (B, N, H) -> (B, heads, N, d)
+  KeyValueProjection key_value_projection() const;
   // forward() in inference when every frame is an output (dropout off): the per-token work in
   // two chunked calls around the attention kernel instead of five.
   torch::Tensor forward_every_frame(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
