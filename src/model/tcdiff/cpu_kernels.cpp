@@ -76,13 +76,25 @@ void softmax_gradient_rows(const float* w, float* dp, int64_t rows, int64_t n, c
   }
 }
 
-// One row of x cos + rotate_half(x) sin: (x_2i, x_2i+1) -> (x_2i c - x_2i+1 s, x_2i+1 c + x_2i s).
+// One row of x cos + rotate_half(x) sin: (x_2i, x_2i+1) -> (x_2i c - x_2i+1 s, x_2i+1 c + x_2i s),
+// in float whatever x's type (float or bf16), rounded once to it.
+template <typename T>
+TROUPE_INLINE void rotate_row_of(const T* x, const float* c, const float* s, int64_t dim, T* out) {
+  for (int64_t j = 0; j < dim; j += 2) {
+    const float even = static_cast<float>(x[j]), odd = static_cast<float>(x[j + 1]);
+    out[j] = static_cast<T>(even * c[j] - odd * s[j]);
+    out[j + 1] = static_cast<T>(odd * c[j + 1] + even * s[j + 1]);
+  }
+}
+
 TROUPE_VECTOR_CLONES
 void rotate_row(const float* x, const float* c, const float* s, int64_t dim, float* out) {
-  for (int64_t j = 0; j < dim; j += 2) {
-    out[j] = x[j] * c[j] - x[j + 1] * s[j];
-    out[j + 1] = x[j + 1] * c[j + 1] + x[j] * s[j + 1];
-  }
+  rotate_row_of(x, c, s, dim, out);
+}
+
+TROUPE_VECTOR_CLONES
+void rotate_row(const c10::BFloat16* x, const float* c, const float* s, int64_t dim, c10::BFloat16* out) {
+  rotate_row_of(x, c, s, dim, out);
 }
 
 // The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
@@ -92,12 +104,14 @@ torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t fi
   return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
 }
 
-// x (B, heads, L, d) with unit channel stride -> x * cos + rotate_half(x) * sin, contiguous.
-torch::Tensor rotate_each_pair(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
+// x (B, heads, L, d) of type T with unit channel stride -> x * cos + rotate_half(x) * sin, contiguous.
+template <typename T>
+torch::Tensor rotate_each_pair_of(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
   const int64_t heads = x.size(1), length = x.size(2), dim = x.size(3);
   auto out = torch::empty(x.sizes(), x.options());
-  const float *x_data = x.data_ptr<float>(), *cos_data = cos.data_ptr<float>(), *sin_data = sin.data_ptr<float>();
-  float* out_data = out.data_ptr<float>();
+  const T* x_data = x.data_ptr<T>();
+  const float *cos_data = cos.data_ptr<float>(), *sin_data = sin.data_ptr<float>();
+  T* out_data = out.data_ptr<T>();
   at::parallel_for(0, x.size(0) * heads * length, 256, [&](int64_t begin, int64_t end) {
     for (int64_t row = begin; row < end; ++row) {
       const int64_t b = row / (heads * length), h = row / length % heads, l = row % length;
@@ -106,6 +120,11 @@ torch::Tensor rotate_each_pair(const torch::Tensor& x, const torch::Tensor& cos,
     }
   });
   return out;
+}
+
+torch::Tensor rotate_each_pair(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {
+  if (x.scalar_type() == torch::kBFloat16) return rotate_each_pair_of<c10::BFloat16>(x, cos, sin);
+  return rotate_each_pair_of<float>(x, cos, sin);
 }
 
 // Each pair (x_2i, x_2i+1) turns by its angle; the gradient turns back by the same angle,

@@ -29,10 +29,11 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0);
 
-// Rotary positions in one pass: x (B, heads, L, d), cos and sin (L, d) -> x * cos +
-// rotate_half(x) * sin, contiguous, where rotate_half pairs channels (2i, 2i+1) ->
-// (-x_{2i+1}, x_{2i}) (Rotary::apply). Differentiable in x: the gradient is the inverse
-// rotation of the output gradient, again one pass.
+// Rotary positions in one pass: x (B, heads, L, d) float32 or bfloat16, cos and sin (L, d)
+// float32 -> x * cos + rotate_half(x) * sin in x's type, contiguous, where rotate_half pairs
+// channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}) (Rotary::apply); bf16 is computed in float and
+// rounded once. Differentiable in x: the gradient is the inverse rotation of the output
+// gradient, again one pass.
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin);
 
 }  // namespace troupe::tcdiff

@@ -15,7 +15,10 @@ Rotary Rotary::at_positions(const torch::Tensor& positions, int64_t head_dim) {
 }
 
 torch::Tensor Rotary::apply(const torch::Tensor& x) const {
-  if (cpu_float32({&x, &cos, &sin})) return rotate_pairs(x, cos, sin);
+  const bool bf16_inference = x.scalar_type() == torch::kBFloat16 && !torch::GradMode::is_enabled();
+  if (cpu_float32({&cos, &sin}) && x.is_cpu() && (x.scalar_type() == torch::kFloat || bf16_inference)) {
+    return rotate_pairs(x, cos, sin);
+  }
   // rotate_half pairs channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}).
   const auto pairs = x.unflatten(-1, {x.size(-1) / 2, 2});
   const auto rotated = torch::stack({-pairs.select(-1, 1), pairs.select(-1, 0)}, -1).flatten(-2);

@@ -133,6 +133,21 @@ TEST(Rotary, OnePassRotationAndItsGradientEqualTheOperations) {
   EXPECT_LT((g32.to(torch::kFloat64) - g64).abs().max().item<double>(), 1e-5);
 }
 
+// bf16 inference rotates in float and rounds once: within rounding of the float rotation of the
+// same bf16 input, strided input too.
+TEST(Rotary, Bf16RotationIsTheFloatRotationRoundedOnce) {
+  torch::manual_seed(7);
+  const auto rotary = Rotary::at_positions(torch::arange(7), 8);
+  const auto x = torch::randn({2, 7, 3, 8}).to(torch::kBFloat16).transpose(1, 2);  // (B, heads, L, d), strided
+  const auto reference = rotary.apply(x.to(torch::kFloat32));
+  torch::NoGradGuard no_grad;
+  const auto fast = rotary.apply(x);
+  ASSERT_EQ(fast.scalar_type(), torch::kBFloat16);
+  const auto error = (fast.to(torch::kFloat32) - reference).abs();
+  EXPECT_TRUE((error <= reference.abs() * std::ldexp(1.0, -8) + 1e-30).all().item<bool>())
+      << "max error " << error.max().item<float>();
+}
+
 // x W^T + b by a double-precision sum, for (B, L, in) inputs; and, with gradients, exactly
 // nn::Linear's result and gradients (the same operations).
 TEST(LinearOneDnn, EqualsTheLinearMapWithAndWithoutGradients) {
