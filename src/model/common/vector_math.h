@@ -38,18 +38,24 @@ TROUPE_INLINE float lane_sum(Lanes v) {
   for (int64_t b = 0; b < kLanes; ++b) sum += v[b];
   return sum;
 }
-#pragma GCC diagnostic pop
 
+// The largest of x[0..n). On whole vectors: GCC left the same loop over a float array scalar
+// (16 vmaxss per step; 20 % of the denoiser's bf16 softmax).
 TROUPE_INLINE float max_of(const float* x, int64_t n) {
-  float lanes[kLanes];
-  std::fill(lanes, lanes + kLanes, -std::numeric_limits<float>::infinity());
+  float max = -std::numeric_limits<float>::infinity();
   int64_t i = 0;
-  for (; i + kLanes <= n; i += kLanes) {
-    for (int64_t b = 0; b < kLanes; ++b) lanes[b] = std::max(lanes[b], x[i + b]);
+  if (n >= kLanes) {
+    Lanes lanes = load_lanes(x);
+    for (i = kLanes; i + kLanes <= n; i += kLanes) {
+      const Lanes next = load_lanes(x + i);
+      lanes = lanes < next ? next : lanes;
+    }
+    for (int64_t b = 0; b < kLanes; ++b) max = std::max(max, lanes[b]);
   }
-  for (; i < n; ++i) lanes[0] = std::max(lanes[0], x[i]);
-  return *std::max_element(lanes, lanes + kLanes);
+  for (; i < n; ++i) max = std::max(max, x[i]);
+  return max;
 }
+#pragma GCC diagnostic pop
 
 TROUPE_INLINE float dot(const float* __restrict x, const float* __restrict y, int64_t n) {
   float lanes[kLanes] = {};

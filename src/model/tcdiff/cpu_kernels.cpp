@@ -97,11 +97,28 @@ void rotate_row(const c10::BFloat16* x, const float* c, const float* s, int64_t 
   rotate_row_of(x, c, s, dim, out);
 }
 
+// Each row of the bf16 scores s (rows x n) -> its softmax weights, in place: the exponentials,
+// their sum and the division in float (row: n floats of scratch), each weight rounded once.
+// bias (n) or null.
+TROUPE_VECTOR_CLONES
+void softmax_rows_bf16(c10::BFloat16* s, int64_t rows, int64_t n, const float* bias, float* row) {
+  for (int64_t r = 0; r < rows; ++r) {
+    c10::BFloat16* x = s + r * n;
+    for (int64_t j = 0; j < n; ++j) row[j] = static_cast<float>(x[j]);
+    if (bias != nullptr) {
+      for (int64_t j = 0; j < n; ++j) row[j] += bias[j];
+    }
+    const float scale = 1.0f / exponentiate_and_sum(row, n, max_of(row, n));
+    for (int64_t j = 0; j < n; ++j) x[j] = static_cast<c10::BFloat16>(row[j] * scale);
+  }
+}
+
 // The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
 // dispatcher's select and narrow, which took ~6 ms of a guided paper-size forward (~400 ms).
 torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
   const auto offset = b * t.stride(0) + h * t.stride(1) + first * t.stride(2);
-  return torch::from_blob(t.data_ptr<float>() + offset, {rows, cols}, {t.stride(2), t.stride(3)}, t.options());
+  return torch::from_blob(static_cast<char*>(t.data_ptr()) + offset * t.element_size(), {rows, cols},
+                          {t.stride(2), t.stride(3)}, t.options());
 }
 
 // x (B, heads, L, d) of type T with unit channel stride -> x * cos + rotate_half(x) * sin, contiguous.
@@ -238,19 +255,55 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     return {dq_heads, dk_heads, dv_heads, torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
+
+// bf16 attention without gradients: the same blocks, with oneDNN's bf16 products (about twice
+// fp32's rate on AVX-512 BF16) and the softmax in float; the weights, rounded to bf16, are
+// normalised before the product with v.
+torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                                               const torch::Tensor& bias) {
+  const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
+  auto out = torch::empty({batch, queries, heads, dim}, q.options());
+  const auto out_heads = out.transpose(1, 2);
+  const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
+  at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
+    auto buffer = torch::empty({std::min(kQueryBlock, queries) * keys}, q.options());
+    std::vector<float> row(static_cast<size_t>(keys));
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
+      const int64_t rows = std::min(kQueryBlock, queries - first);
+      auto weights = buffer.narrow(0, 0, rows * keys).view({rows, keys});
+      at::mm_out(weights, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
+      softmax_rows_bf16(weights.data_ptr<c10::BFloat16>(), rows, keys, bias_of(bias, b, keys), row.data());
+      auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
+      at::mm_out(rows_out, weights, matrix_at(v, b, h, 0, keys, dim));
+    }
+  });
+  return out.flatten(2);
+}
 }  // namespace
 
-bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) {
+namespace {
+bool cpu_tensors_of(torch::Dtype dtype, std::initializer_list<const torch::Tensor*> tensors) {
   for (const auto* t : tensors) {
-    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
+    if (!t->device().is_cpu() || t->scalar_type() != dtype) return false;
   }
   return true;
 }
+}  // namespace
+
+bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) { return cpu_tensors_of(torch::kFloat, tensors); }
+
+bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors) { return cpu_tensors_of(torch::kBFloat16, tensors); }
 
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias, double dropout, uint32_t seed) {
   // libtorch 1.13's custom functions take no undefined tensors: no bias is an empty one.
-  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous() : torch::empty({0}, q.options());
+  const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous()
+                                       : torch::empty({0}, q.options().dtype(torch::kFloat));
+  if (q.scalar_type() == torch::kBFloat16) {
+    TORCH_CHECK(!torch::GradMode::is_enabled() && dropout == 0.0, "blocked_attention: bf16 is for inference only");
+    return blocked_attention_bf16_inference(q, k, v, bias);
+  }
   return BlockedAttention::apply(q, k, v, bias, dropout, static_cast<int64_t>(seed));
 }
 

@@ -8,6 +8,8 @@ namespace troupe::tcdiff {
 
 // Whether all these tensors are CPU float32, the tensors the fast paths below take.
 bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
+// Whether all these tensors are CPU bfloat16, which blocked_attention takes for inference.
+bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors);
 
 // Attention, one block of queries at a time:
 //
@@ -25,7 +27,9 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
 // regenerated block by block.
 // q (B, heads, Lq, d) already scaled, k and v (B, heads, Lk, d), key_bias (B, Lk) added to every
 // query's scores (0 or -inf) or undefined -> (B, Lq, heads * d), the heads side by side.
-// Differentiable in q, k and v.
+// Differentiable in q, k and v when they are float32. bfloat16 tensors are for inference (no
+// gradients, no dropout): the products run in bf16 on oneDNN, each row's softmax in float, and the
+// weights are rounded to bf16 once, already normalised.
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0);
 

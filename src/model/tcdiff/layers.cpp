@@ -69,7 +69,7 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
   // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
   // On the CPU in float32 the scores are never materialised, in sampling or in training.
-  if (cpu_float32({&q, &k, &v})) {
+  if (cpu_float32({&q, &k, &v}) || (!is_training() && !torch::GradMode::is_enabled() && cpu_bf16({&q, &k, &v}))) {
     const double dropout = is_training() ? attention_dropout_->probability() : 0.0;
     return to_out_(blocked_attention(q * scale, k, v, key_bias, dropout, dropout > 0.0 ? model::draw_dropout_seed() : 0));
   }

@@ -117,6 +117,44 @@ TEST(BlockedAttention, DropoutIsTheMaskOfTheFullWeights) {
   expect_dropout_of_the_full_weights(1100, 60);
 }
 
+// bf16 sampling: the blocked kernel on bf16 q, k, v (a strided v, as the attention passes it, and
+// more queries than one block) lands as close to the float attention of the same bf16 inputs as
+// libtorch's bf16 operations do, and keys masked out weigh nothing even under huge values.
+TEST(BlockedAttention, Bf16InferenceIsAsCloseToFloatAsLibtorchsBf16) {
+  torch::manual_seed(10);
+  const int64_t queries = 1100, keys = 130;
+  const auto q = torch::randn({2, 3, queries, 16}).to(torch::kBFloat16);
+  const auto k = torch::randn({2, 3, keys, 16}).to(torch::kBFloat16);
+  auto v_rows = torch::randn({2, keys, 3, 16});
+  auto key_bias = torch::zeros({2, keys});
+  key_bias[1].narrow(0, 100, keys - 100) = -std::numeric_limits<float>::infinity();
+  v_rows[1].narrow(0, 100, keys - 100) = 1e4;
+  const auto v = v_rows.to(torch::kBFloat16).transpose(1, 2);  // (B, heads, Lk, d) over (B, Lk, heads, d)
+  const auto bias_view = key_bias.view({2, 1, 1, keys});
+  const auto in_float = [](const torch::Tensor& t) { return t.to(torch::kFloat32); };
+  const auto flat = [&](const torch::Tensor& out) { return in_float(out.transpose(1, 2).reshape({2, queries, 48})); };
+  const auto expected = flat(torch::matmul(
+      torch::softmax(torch::matmul(in_float(q), in_float(k).transpose(-1, -2)) + bias_view, -1), in_float(v)));
+  torch::NoGradGuard no_grad;
+  const auto libtorch_bf16 = flat(torch::matmul(
+      torch::softmax(torch::matmul(q, k.transpose(-1, -2)) + bias_view.to(torch::kBFloat16), -1), v));
+  const auto fast = blocked_attention(q, k, v, key_bias);
+  ASSERT_EQ(fast.scalar_type(), torch::kBFloat16);
+  const float fast_error = (in_float(fast) - expected).abs().max().item<float>();
+  const float libtorch_error = (libtorch_bf16 - expected).abs().max().item<float>();
+  EXPECT_LE(fast_error, libtorch_error) << "libtorch bf16 " << libtorch_error;
+  // The scores (up to ~16 here) are rounded to bf16 (+-0.03) before the softmax, so weights move by
+  // up to ~3 %; a leaked masked key would add ~1e4.
+  EXPECT_LT(fast_error, 0.1f);
+}
+
+TEST(BlockedAttention, Bf16IsForInferenceOnly) {
+  const auto x = torch::randn({1, 1, 4, 8}).to(torch::kBFloat16);
+  EXPECT_THROW(blocked_attention(x, x, x, {}), c10::Error);  // gradients enabled
+  torch::NoGradGuard no_grad;
+  EXPECT_THROW(blocked_attention(x, x, x, {}, 0.1), c10::Error);  // dropout
+}
+
 // Float32 rotates in one pass (model/tcdiff/cpu_kernels.h); float64 takes the libtorch
 // operations. Both must give the same rotation and the same gradient, for the transposed view
 // the attention passes in.
