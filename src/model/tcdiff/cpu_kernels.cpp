@@ -113,6 +113,18 @@ void softmax_rows_bf16(c10::BFloat16* s, int64_t rows, int64_t n, const float* b
   }
 }
 
+// One row of LayerNorm: y = (x - mean) / sqrt(variance + eps) * w + b in float (row: n floats
+// of scratch), each output rounded once to bf16.
+TROUPE_VECTOR_CLONES
+void normalize_row_bf16(const c10::BFloat16* x, int64_t n, const float* w, const float* b, float eps, float* row,
+                        c10::BFloat16* y) {
+  for (int64_t j = 0; j < n; ++j) row[j] = static_cast<float>(x[j]);
+  const float mean = sum_of(row, n) / static_cast<float>(n);
+  for (int64_t j = 0; j < n; ++j) row[j] -= mean;
+  const float inverse_std = 1.0f / std::sqrt(dot(row, row, n) / static_cast<float>(n) + eps);
+  for (int64_t j = 0; j < n; ++j) y[j] = static_cast<c10::BFloat16>(row[j] * inverse_std * w[j] + b[j]);
+}
+
 // The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
 // dispatcher's select and narrow, which took ~6 ms of a guided paper-size forward (~400 ms).
 torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
@@ -305,6 +317,24 @@ torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, 
     return blocked_attention_bf16_inference(q, k, v, bias);
   }
   return BlockedAttention::apply(q, k, v, bias, dropout, static_cast<int64_t>(seed));
+}
+
+torch::Tensor layer_norm_bf16(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                              double eps) {
+  const int64_t n = x.size(-1);
+  const auto rows = x.contiguous();
+  auto out = torch::empty_like(rows);
+  const auto w = weight.to(torch::kFloat).contiguous(), b = bias.to(torch::kFloat).contiguous();
+  const auto* x_data = rows.data_ptr<c10::BFloat16>();
+  auto* out_data = out.data_ptr<c10::BFloat16>();
+  at::parallel_for(0, rows.numel() / n, 64, [&](int64_t begin, int64_t end) {
+    std::vector<float> row(static_cast<size_t>(n));
+    for (int64_t r = begin; r < end; ++r) {
+      normalize_row_bf16(x_data + r * n, n, w.data_ptr<float>(), b.data_ptr<float>(), static_cast<float>(eps),
+                         row.data(), out_data + r * n);
+    }
+  });
+  return out;
 }
 
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {

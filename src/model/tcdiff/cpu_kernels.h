@@ -33,6 +33,12 @@ bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors);
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0);
 
+// LayerNorm over the last dimension of a bf16 x, with weight and bias (that dimension's size, any
+// floating type): each row is normalised in float and rounded once, in one pass, without the float
+// copies of x. No gradients.
+torch::Tensor layer_norm_bf16(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                              double eps);
+
 // Rotary positions in one pass: x (B, heads, L, d) float32 or bfloat16, cos and sin (L, d)
 // float32 -> x * cos + rotate_half(x) * sin in x's type, contiguous, where rotate_half pairs
 // channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}) (Rotary::apply); bf16 is computed in float and

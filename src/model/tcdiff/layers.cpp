@@ -83,17 +83,23 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
 }
 
 torch::Tensor LinearOneDnnImpl::forward(const torch::Tensor& x) {
-  if (torch::GradMode::is_enabled() || !torch::hasMKLDNN() || !cpu_float32({&x, &weight})) {
+  const bool bf16 = cpu_bf16({&x, &weight});
+  if (torch::GradMode::is_enabled() || !torch::hasMKLDNN() || !bias.defined() || !(bf16 || cpu_float32({&x, &weight}))) {
     return torch::nn::LinearImpl::forward(x);
   }
   auto sizes = x.sizes().vec();
   sizes.back() = weight.size(0);
   const auto rows = x.reshape({-1, x.size(-1)}).contiguous();
+  if (bf16) return torch::addmm(bias, rows, weight.t()).view(sizes);
   return torch::mkldnn_linear(rows.to_mkldnn(), weight, bias).to_dense().view(sizes);
 }
 
 torch::Tensor LayerNormFp32Impl::forward(const torch::Tensor& x) {
   if (x.scalar_type() == torch::kFloat32) return torch::nn::LayerNormImpl::forward(x);
+  if (!torch::GradMode::is_enabled() && cpu_bf16({&x}) && options.normalized_shape().size() == 1 &&
+      weight.defined() && bias.defined()) {
+    return layer_norm_bf16(x, weight, bias, options.eps());
+  }
   const auto fp32 = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat32) : t; };
   return torch::layer_norm(fp32(x), options.normalized_shape(), fp32(weight), fp32(bias), options.eps())
       .to(x.scalar_type());

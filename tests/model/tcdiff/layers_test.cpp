@@ -212,25 +212,44 @@ TEST(LinearOneDnn, EqualsTheLinearMapWithAndWithoutGradients) {
   EXPECT_TRUE(torch::equal(y, plain(x)));
   y.sum().backward();
   EXPECT_TRUE(torch::allclose(x_grad.grad(), layer->weight.sum(0).expand({2, 37, 48}), 1e-5, 1e-5));
+  {
+    torch::NoGradGuard no_grad;  // bf16 inference: the bias inside the product
+    layer->to(torch::kBFloat16);
+    const auto bf16 = layer(x.to(torch::kBFloat16));
+    ASSERT_EQ(bf16.scalar_type(), torch::kBFloat16);
+    const auto bf16_expected = (torch::matmul(x.to(torch::kBFloat16).to(torch::kFloat64),
+                                              layer->weight.to(torch::kFloat64).t()) +
+                                layer->bias.to(torch::kFloat64));
+    const auto error = (bf16.to(torch::kFloat64) - bf16_expected).abs();
+    EXPECT_TRUE((error <= bf16_expected.abs() * std::ldexp(1.0, -8) + 1e-6).all().item<bool>()) << error.max();
+  }
 }
 
+// fp32 is the library's LayerNorm. bf16 is normalised in fp32 and rounded once: exactly so on the
+// autograd path, and within one rounding on the inference kernel (its sums run in another order),
+// for rows of 520 (whole vectors and a tail) and enough of them to split across threads.
 TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {
   torch::manual_seed(5);
-  LayerNormFp32 norm(torch::nn::LayerNormOptions({16}));
-  torch::nn::LayerNorm library(torch::nn::LayerNormOptions({16}));
+  const int64_t width = 520;
+  LayerNormFp32 norm(torch::nn::LayerNormOptions({width}));
+  torch::nn::LayerNorm library(torch::nn::LayerNormOptions({width}));
   torch::NoGradGuard no_grad;
   for (auto* tensor : {&norm->weight, &norm->bias}) tensor->uniform_(-1, 1);
   library->weight.copy_(norm->weight);
   library->bias.copy_(norm->bias);
-  const auto x = torch::randn({3, 16}) * 4 + 2;
+  const auto x = torch::randn({2, 300, width}) * 4 + 2;
   EXPECT_TRUE(torch::equal(norm(x), library(x)));
   norm->to(torch::kBFloat16);
   const auto x16 = x.to(torch::kBFloat16);
+  const auto in_fp32 = torch::layer_norm(x16.to(torch::kFloat32), {width}, norm->weight.to(torch::kFloat32),
+                                         norm->bias.to(torch::kFloat32));
   const auto y16 = norm(x16);
   ASSERT_EQ(y16.scalar_type(), torch::kBFloat16);
-  const auto in_fp32 = torch::layer_norm(x16.to(torch::kFloat32), {16}, norm->weight.to(torch::kFloat32),
-                                         norm->bias.to(torch::kFloat32));
-  EXPECT_TRUE(torch::equal(y16, in_fp32.to(torch::kBFloat16)));
+  const auto error = (y16.to(torch::kFloat32) - in_fp32).abs();
+  EXPECT_TRUE((error <= in_fp32.abs() * std::ldexp(1.0, -8) + 1e-5).all().item<bool>()) << error.max();
+  torch::GradMode::set_enabled(true);
+  EXPECT_TRUE(torch::equal(norm(x16), in_fp32.to(torch::kBFloat16)));
+  torch::GradMode::set_enabled(false);
 }
 
 TEST(MishInFp32, KeepsTheInputTypeAndEqualsMishInFp32) {
