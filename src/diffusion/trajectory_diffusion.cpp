@@ -53,8 +53,8 @@ torch::Tensor TrajectoryDiffusion::guided_x0(tcdiff::Denoiser& denoiser, const t
                                              const torch::Tensor& present) {
   const int64_t B = x_t.size(0);
   const auto times = torch::full({2 * B}, t, torch::TensorOptions().dtype(torch::kLong).device(x_t.device()));
-  const auto both_present = present.defined() ? torch::cat({present, present}) : torch::Tensor();
-  const auto both = denoiser->denoise(torch::cat({x_t, x_t}), guidance_music, times, both_present).to(x_t.scalar_type());
+  // Both branches share x_t: the denoiser runs what comes before the music once (denoiser.h).
+  const auto both = denoiser->denoise(x_t, guidance_music, times, present).to(x_t.scalar_type());
   const auto conditional = both.narrow(0, 0, B), unconditional = both.narrow(0, B, B);
   return unconditional + weight * (conditional - unconditional);
 }

@@ -110,7 +110,9 @@ TROUPE_INLINE float exp_nonpositive(float x) {
   return underflows ? 0.0f : p * two_to_n;
 }
 
-// x[j] <- e^(x[j] - shift) for x[j] <= shift; returns their sum.
+// x[j] <- e^(x[j] - shift) for x[j] <= shift; returns their sum. The last n % kLanes values go
+// through one more whole vector, padded with -inf (whose exponential is 0): one at a time, they
+// took a quarter of a softmax over 750 keys.
 TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift) {
   float lanes[kLanes] = {};
   int64_t j = 0;
@@ -120,16 +122,19 @@ TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift) {
       lanes[b] += x[j + b];
     }
   }
-  for (; j < n; ++j) {
-    x[j] = exp_nonpositive(x[j] - shift);
-    lanes[0] += x[j];
+  if (j < n) {
+    float tail[kLanes];
+    for (int64_t b = 0; b < kLanes; ++b) {
+      tail[b] = exp_nonpositive((j + b < n ? x[j + b] : -std::numeric_limits<float>::infinity()) - shift);
+      lanes[b] += tail[b];
+    }
+    std::copy(tail, tail + (n - j), x + j);
   }
   float sum = 0.0f;
   for (float lane : lanes) sum += lane;
   return sum;
 }
 
-// The logistic function, 1 / (1 + e^-x), through e^-|x| so that exp never overflows.
 TROUPE_INLINE float sigmoid(float x) {
   const float e = exp_nonpositive(-std::abs(x));
   return (x >= 0.0f ? 1.0f : e) / (1.0f + e);

@@ -39,9 +39,10 @@ torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic
   if (C < 1 || C > config_.max_dancers)
     throw Error("the motion model serves 1 to " + std::to_string(config_.max_dancers) + " dancers, got " +
                 std::to_string(C));
-  TORCH_CHECK(x_t.size(3) == config_.frame_dim && music.tokens.size(0) == B && music.tokens.size(1) == S,
-              "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") matching music tokens (B, S, d), got ",
-              x_t.sizes(), " and ", music.tokens.sizes());
+  const int64_t rows = music.tokens.size(0);  // B, or G B for x_t shared by G condition groups
+  TORCH_CHECK(x_t.size(3) == config_.frame_dim && rows % B == 0 && t.size(0) == rows && music.tokens.size(1) == S,
+              "denoiser: expected x_t (B, C, S, ", config_.frame_dim, ") matching music tokens (G B, S, d) and t (G B), got ",
+              x_t.sizes(), ", ", music.tokens.sizes(), " and ", t.sizes());
   model::check_present(present, B, C, "denoiser input");
 
   // Individual agents -> group agent -> + who is who. The body runs in its weights' dtype; x_t
@@ -54,7 +55,7 @@ torch::Tensor DenoiserImpl::denoise(const torch::Tensor& x_t, const EncodedMusic
   // Conditions: the music and the diffusion time; memory = [music tokens ; 2 time tokens].
   const auto time_hidden = time_mlp_->forward(sinusoidal_time_embedding(t, d).to(body_dtype));
   const auto time_vector = to_time_vector_(time_hidden) + music.pooled;  // (B, d), drives FiLM
-  const auto time_tokens = to_time_tokens_(time_hidden).view({B, 2, d});
+  const auto time_tokens = to_time_tokens_(time_hidden).view({rows, 2, d});
   const auto trajectory = x_t.index({"...", Slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd)});
   if (!music.cross_keys_values.empty()) {  // the music rows are projected already; LayerNorm works per row
     return transformer_(tokens, memory_norm_(time_tokens), time_vector, music.tokens, trajectory, present,

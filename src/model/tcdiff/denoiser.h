@@ -27,6 +27,10 @@ class DenoiserImpl : public torch::nn::Module {
                         const torch::Tensor& keep_music, const torch::Tensor& present = {});
   // The same in two halves, so a sampler encodes the music once for all its steps:
   // music (B, S, F), keep (B,) -> tokens; then x_t, t and those tokens -> x0.
+  // denoise() also takes x_t (B, C, S, 151) and present (B, C) shared by G groups of conditions,
+  // music tokens and t of G B rows (both guidance branches: G = 2) -> (G B, C, S, 151), equal
+  // to denoising x_t repeated G times; the input layers, the Fusion Projection and the first
+  // block's self-attention then run once.
   EncodedMusic encode_music(const torch::Tensor& music, const torch::Tensor& keep_music);
   torch::Tensor denoise(const torch::Tensor& x_t, const EncodedMusic& music, const torch::Tensor& t,
                         const torch::Tensor& present = {});

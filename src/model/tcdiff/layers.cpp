@@ -143,6 +143,14 @@ torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const Rotary& ro
   return h + dropout_(feed_forward_(norm2_(h)));
 }
 
+torch::Tensor repeat_batch(const torch::Tensor& x, int64_t rows) {
+  if (x.size(0) == rows) return x;
+  TORCH_CHECK(rows % x.size(0) == 0, "repeat_batch: ", rows, " rows are not whole copies of ", x.size(0));
+  std::vector<int64_t> copies(static_cast<size_t>(x.dim()), 1);
+  copies[0] = rows / x.size(0);
+  return x.repeat(copies);
+}
+
 DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout) {
   norm_self_ = register_module("norm_self", LayerNormFp32(nn::LayerNormOptions({dim})));
   norm_cross_ = register_module("norm_cross", LayerNormFp32(nn::LayerNormOptions({dim})));
@@ -159,8 +167,10 @@ DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
 torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
                                         const Rotary& rotary_x, const Rotary& rotary_memory,
                                         const torch::Tensor& self_key_bias, const KeysValues* memory_prefix) {
-  auto normed = norm_self_(x);
-  auto h = x + film_self_(dropout_(self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias)), time);
+  const auto normed = norm_self_(x);
+  const auto attended = self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias);
+  const int64_t rows = time.size(0);  // B, or G B for x shared by G condition groups
+  auto h = repeat_batch(x, rows) + film_self_(dropout_(repeat_batch(attended, rows)), time);
   auto memory_keys_values = cross_keys_values(memory, rotary_memory);
   if (memory_prefix != nullptr) memory_keys_values = memory_prefix->followed_by(memory_keys_values);
   h = h + film_cross_(dropout_(cross_attention_->attend(norm_cross_(h), rotary_x, memory_keys_values)), time);

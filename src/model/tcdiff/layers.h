@@ -115,12 +115,18 @@ TORCH_MODULE(EncoderLayer);
 
 // The EDGE decoder block D(x, T, M) of Eq. 5: FiLM-modulated self-attention over all dancers'
 // tokens, cross-attention to the music and time memory, and feed-forward, each pre-LN + residual.
+// x (B, ...) -> (rows, ...): x repeated whole along the batch, rows / B times (x itself for B).
+torch::Tensor repeat_batch(const torch::Tensor& x, int64_t rows);
+
 class DecoderBlockImpl : public torch::nn::Module {
  public:
   DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
   // x (B, L, d), memory (B, M, d), time (B, d), self_key_bias (B, L) or undefined: the
   // self-attention's key mask (padding dancers' tokens). With memory_prefix, the
   // cross-attention's keys and values are memory_prefix's followed by memory's.
+  // x may also be shared by G groups of conditions (both classifier-free guidance branches):
+  // x and self_key_bias (B, ...), memory and time (G B, ...). The self-attention, which sees
+  // neither condition, then runs once for the B rows, and the block returns (G B, L, d).
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
                         const Rotary& rotary_x, const Rotary& rotary_memory, const torch::Tensor& self_key_bias = {},
                         const KeysValues* memory_prefix = nullptr);

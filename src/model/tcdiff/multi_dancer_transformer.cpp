@@ -29,13 +29,15 @@ torch::Tensor MultiDancerTransformerImpl::forward(const torch::Tensor& tokens, c
   // Per key token s*C + c: dancer c's bias, (B, C) -> (B, S*C).
   auto key_bias = model::absent_key_bias(present, x.options());
   if (key_bias.defined()) key_bias = key_bias.unsqueeze(1).expand({B, S, C}).reshape({B, S * C});
+  const int64_t rows = time.size(0);  // B, or G B for tokens shared by G condition groups
   for (size_t i = 0; i < blocks_->size(); ++i) {
     x = blocks_[i]->as<DecoderBlockImpl>()->forward(x, memory, time, rotary_x, rotary_memory, key_bias,
                                                     memory_prefix != nullptr ? &(*memory_prefix)[i] : nullptr);
+    if (key_bias.defined()) key_bias = repeat_batch(key_bias, rows);  // x has all rows after the first block
   }
-  const auto raw = output_projection_(x).reshape({B, S, C, -1}).permute({0, 2, 1, 3});  // r: (B, C, S, 151)
+  const auto raw = output_projection_(x).reshape({rows, S, C, -1}).permute({0, 2, 1, 3});  // r: (G B, C, S, 151)
   if (!footwork_adaptor_) return raw;
-  return footwork_adaptor_(raw, time, music, trajectory);
+  return footwork_adaptor_(raw, time, music, repeat_batch(trajectory, rows));
 }
 
 std::vector<KeysValues> MultiDancerTransformerImpl::cross_keys_values(const torch::Tensor& memory) {

@@ -20,6 +20,9 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
   // token, so a real dancer's output does not depend on the padding. memory_prefix: per block,
   // the cross-attention keys and values of memory rows that come before `memory`
   // (cross_keys_values), or null.
+  // Shared by G groups of conditions (both guidance branches): tokens, trajectory and present
+  // (B, ...), memory, time and music (G B, ...) -> (G B, C, S, 151). The first block's
+  // self-attention, before any condition, then runs once (DecoderBlockImpl::forward).
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
                         const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {},
                         const std::vector<KeysValues>* memory_prefix = nullptr);

@@ -28,7 +28,7 @@ EncodedMusic MusicEncoderImpl::forward(const torch::Tensor& music, const torch::
   tokens = torch::where(keep_tokens, tokens, null_tokens_.expand_as(tokens));
   auto pooled = pool_projection_->forward(tokens.mean(1));
   pooled = torch::where(keep.view({-1, 1}), pooled, null_pooled_.expand_as(pooled));
-  return {tokens, pooled};
+  return {tokens, pooled, {}};
 }
 
 }  // namespace troupe::tcdiff

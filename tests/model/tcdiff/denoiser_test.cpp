@@ -59,6 +59,30 @@ TEST(Denoiser, CachedMusicKeysAndValuesGiveTheSameX0) {
   EXPECT_GT((other_time - cached).abs().max().item<float>(), 1e-3);  // the time tokens still count
 }
 
+// Both guidance branches share x_t: denoising it once for their 2 B rows of conditions equals
+// denoising it repeated, with padding dancers, the paper's fusion, cached music and not.
+TEST(Denoiser, XtSharedByConditionGroupsEqualsTheRepeatedXt) {
+  torch::manual_seed(5);
+  Denoiser model(tiny(FusionMode::kPaper, 3));
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const auto& c = model->config();
+  const auto x = torch::randn({2, 3, c.window, c.frame_dim}), music = torch::randn({2, c.window, c.music_dim});
+  const auto present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+  const auto t = torch::tensor({250, 250, 250, 250}, torch::kLong);
+  auto encoded = model->encode_music(torch::cat({music, music}), torch::tensor({true, true, false, false}));
+  for (const bool cached : {false, true}) {
+    if (cached) model->cache_music_keys_values(encoded);
+    const auto shared = model->denoise(x, encoded, t, present);
+    const auto repeated = model->denoise(torch::cat({x, x}), encoded, t, torch::cat({present, present}));
+    ASSERT_EQ(shared.sizes(), repeated.sizes());
+    EXPECT_TRUE(torch::allclose(shared, repeated, 1e-5, 1e-5)) << (shared - repeated).abs().max();
+    // The branches do differ: the second group of rows had no music.
+    EXPECT_GT((shared.narrow(0, 0, 2) - shared.narrow(0, 2, 2)).abs().max().item<float>(), 1e-3);
+  }
+  EXPECT_THROW(model->denoise(x, encoded, t.narrow(0, 0, 3), present), c10::Error);  // 3 rows of t for 4 of music
+}
+
 TEST(Denoiser, CountAgnosticModelServesAnyDancerCount) {
   torch::manual_seed(1);
   Denoiser model(tiny(FusionMode::kCountAgnostic, 0));
