@@ -125,6 +125,43 @@ void normalize_row_bf16(const c10::BFloat16* x, int64_t n, const float* w, const
   for (int64_t j = 0; j < n; ++j) y[j] = static_cast<c10::BFloat16>(row[j] * inverse_std * w[j] + b[j]);
 }
 
+// One row of x + (1 + scale) * y + shift, in float whatever the type (float or bf16), rounded once.
+template <typename T>
+TROUPE_INLINE void film_row_of(const T* x, const T* y, const float* scale, const float* shift, int64_t dim, T* out) {
+  for (int64_t j = 0; j < dim; ++j) {
+    out[j] = static_cast<T>(static_cast<float>(x[j]) + (1.0f + scale[j]) * static_cast<float>(y[j]) + shift[j]);
+  }
+}
+
+TROUPE_VECTOR_CLONES
+void film_row(const float* x, const float* y, const float* scale, const float* shift, int64_t dim, float* out) {
+  film_row_of(x, y, scale, shift, dim, out);
+}
+
+TROUPE_VECTOR_CLONES
+void film_row(const c10::BFloat16* x, const c10::BFloat16* y, const float* scale, const float* shift, int64_t dim,
+              c10::BFloat16* out) {
+  film_row_of(x, y, scale, shift, dim, out);
+}
+
+template <typename T>
+torch::Tensor film_residual_of(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& scale_shift) {
+  const int64_t length = x.size(1), dim = x.size(2);
+  const auto x_rows = x.contiguous(), y_rows = y.contiguous();
+  const auto modulation = scale_shift.to(torch::kFloat).contiguous();
+  auto out = torch::empty_like(x_rows);
+  const T *x_data = x_rows.data_ptr<T>(), *y_data = y_rows.data_ptr<T>();
+  const float* modulation_data = modulation.data_ptr<float>();
+  T* out_data = out.data_ptr<T>();
+  at::parallel_for(0, x.size(0) * length, 64, [&](int64_t begin, int64_t end) {
+    for (int64_t row = begin; row < end; ++row) {
+      const float* scale = modulation_data + row / length * 2 * dim;
+      film_row(x_data + row * dim, y_data + row * dim, scale, scale + dim, dim, out_data + row * dim);
+    }
+  });
+  return out;
+}
+
 // The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
 // dispatcher's select and narrow, which took ~6 ms of a guided paper-size forward (~400 ms).
 torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
@@ -335,6 +372,15 @@ torch::Tensor layer_norm_bf16(const torch::Tensor& x, const torch::Tensor& weigh
     }
   });
   return out;
+}
+
+torch::Tensor film_residual(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& scale_shift) {
+  TORCH_CHECK(!torch::GradMode::is_enabled() && x.dim() == 3 && y.sizes() == x.sizes() &&
+                  y.scalar_type() == x.scalar_type() && scale_shift.sizes() == torch::IntArrayRef({x.size(0), 2 * x.size(2)}),
+              "film_residual: expected x, y (B, L, d) of one type and scale_shift (B, 2d) without gradients, got ",
+              x.sizes(), ", ", y.sizes(), " and ", scale_shift.sizes());
+  if (x.scalar_type() == torch::kBFloat16) return film_residual_of<c10::BFloat16>(x, y, scale_shift);
+  return film_residual_of<float>(x, y, scale_shift);
 }
 
 torch::Tensor rotate_pairs(const torch::Tensor& x, const torch::Tensor& cos, const torch::Tensor& sin) {

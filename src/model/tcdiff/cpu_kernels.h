@@ -39,6 +39,11 @@ torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, 
 torch::Tensor layer_norm_bf16(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                               double eps);
 
+// x + (1 + scale) * y + shift in one pass, x and y (B, L, d) both float32 or both bf16,
+// scale_shift (B, 2 d) [scale | shift] of any floating type: FiLM and the residual sum of a
+// decoder block (FilmImpl::residual_add), computed in float and rounded once. No gradients.
+torch::Tensor film_residual(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& scale_shift);
+
 // Rotary positions in one pass: x (B, heads, L, d) float32 or bfloat16, cos and sin (L, d)
 // float32 -> x * cos + rotate_half(x) * sin in x's type, contiguous, where rotate_half pairs
 // channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}) (Rotary::apply); bf16 is computed in float and

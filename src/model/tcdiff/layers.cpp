@@ -114,6 +114,13 @@ torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& tim
   return (1 + scale_shift[0]) * y + scale_shift[1];
 }
 
+torch::Tensor FilmImpl::residual_add(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& time) {
+  const bool fused = !torch::GradMode::is_enabled() && x.dim() == 3 && y.sizes() == x.sizes() &&
+                     (cpu_float32({&x, &y, &time}) || cpu_bf16({&x, &y, &time}));
+  if (!fused) return x + forward(y, time);
+  return film_residual(x, y, to_scale_shift_(mish_in_fp32(time)));
+}
+
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
   net_ = register_module("net", nn::Sequential(LinearOneDnn(dim, hidden), nn::GELU(), model::Dropout(dropout),
                                                LinearOneDnn(hidden, dim)));
@@ -170,11 +177,12 @@ torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Ten
   const auto normed = norm_self_(x);
   const auto attended = self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias);
   const int64_t rows = time.size(0);  // B, or G B for x shared by G condition groups
-  auto h = repeat_batch(x, rows) + film_self_(dropout_(repeat_batch(attended, rows)), time);
+  auto h = film_self_->residual_add(repeat_batch(x, rows), dropout_(repeat_batch(attended, rows)), time);
   auto memory_keys_values = cross_keys_values(memory, rotary_memory);
   if (memory_prefix != nullptr) memory_keys_values = memory_prefix->followed_by(memory_keys_values);
-  h = h + film_cross_(dropout_(cross_attention_->attend(norm_cross_(h), rotary_x, memory_keys_values)), time);
-  return h + film_ff_(dropout_(feed_forward_(norm_ff_(h))), time);
+  h = film_cross_->residual_add(h, dropout_(cross_attention_->attend(norm_cross_(h), rotary_x, memory_keys_values)),
+                                time);
+  return film_ff_->residual_add(h, dropout_(feed_forward_(norm_ff_(h))), time);
 }
 
 KeysValues DecoderBlockImpl::cross_keys_values(const torch::Tensor& memory, const Rotary& rotary_memory) {

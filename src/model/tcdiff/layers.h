@@ -79,6 +79,9 @@ class FilmImpl : public torch::nn::Module {
   explicit FilmImpl(int64_t dim);
   // y (B, L, d), time (B, d)
   torch::Tensor forward(const torch::Tensor& y, const torch::Tensor& time);
+  // x + forward(y, time), x (B, L, d): a decoder block's residual sum. CPU inference in fp32 or
+  // bf16 does it in one pass (film_residual), otherwise it is the operations.
+  torch::Tensor residual_add(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& time);
 
  private:
   torch::nn::Linear to_scale_shift_{nullptr};

@@ -252,6 +252,37 @@ TEST(LayerNormFp32, EqualsLayerNormInFp32AndNormalizesBf16InFp32) {
   torch::GradMode::set_enabled(false);
 }
 
+// A block's residual sum x + (1 + scale) y + shift: the operations with gradients; in inference
+// one pass that equals them in fp32 and rounds the float result once in bf16 (sample 1 has its
+// own scale and shift, rows of 40 leave a tail).
+TEST(Film, ResidualAddEqualsTheOperationsOnEveryPath) {
+  torch::manual_seed(6);
+  Film film(40);
+  const auto x = torch::randn({2, 33, 40}), y = torch::randn({2, 33, 40}), time = torch::randn({2, 40});
+  const auto with_grad = film->residual_add(x, y, time);
+  ASSERT_TRUE(with_grad.requires_grad());
+  torch::NoGradGuard no_grad;
+  const auto expected = x + film(y, time);
+  EXPECT_TRUE(torch::equal(with_grad, expected));
+  EXPECT_TRUE(torch::allclose(film->residual_add(x, y, time), expected, 1e-6, 1e-6));
+  EXPECT_TRUE(torch::allclose(film->residual_add(x.transpose(0, 1).contiguous().transpose(0, 1), y, time), expected,
+                              1e-6, 1e-6)) << "strided x";
+  film->to(torch::kBFloat16);
+  const auto x16 = x.to(torch::kBFloat16), y16 = y.to(torch::kBFloat16), time16 = time.to(torch::kBFloat16);
+  const auto fast = film->residual_add(x16, y16, time16);
+  ASSERT_EQ(fast.scalar_type(), torch::kBFloat16);
+  // The same bf16 scale and shift, the sum in float.
+  const auto p = film->named_parameters();
+  const auto scale_shift = torch::nn::functional::linear(mish_in_fp32(time16), p["to_scale_shift.weight"],
+                                                         p["to_scale_shift.bias"]).to(torch::kFloat32).unsqueeze(1).chunk(2, -1);
+  const auto reference = x.to(torch::kBFloat16).to(torch::kFloat32) + (1 + scale_shift[0]) * y16.to(torch::kFloat32) +
+                         scale_shift[1];
+  const auto error = (fast.to(torch::kFloat32) - reference).abs();
+  EXPECT_TRUE((error <= reference.abs() * std::ldexp(1.0, -8) + 1e-6).all().item<bool>()) << error.max();
+  const auto operations = (x16 + film(y16, time16)).to(torch::kFloat32);  // rounded after every operation
+  EXPECT_LE(error.max().item<float>(), (operations - reference).abs().max().item<float>());
+}
+
 TEST(MishInFp32, KeepsTheInputTypeAndEqualsMishInFp32) {
   const auto x = torch::linspace(-4, 4, 33);
   EXPECT_TRUE(torch::equal(mish_in_fp32(x), torch::mish(x)));
