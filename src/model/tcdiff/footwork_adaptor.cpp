@@ -36,17 +36,26 @@ FootworkAdaptorImpl::FootworkAdaptorImpl(const TcdiffConfig& config) {
   lower_body_ = register_buffer("lower_body", torch::tensor(lower_body_channels(), torch::kLong));
 }
 
+torch::Tensor FootworkAdaptorImpl::context_of(const torch::Tensor& time, const torch::Tensor& music,
+                                              const torch::Tensor& displacement) {
+  namespace F = torch::nn::functional;
+  const int64_t d = time.size(-1);
+  const auto& w = to_context_->weight;  // (d_ctx, 3d): [time | music | displacement] blocks
+  const auto w_displacement = w.narrow(1, 2 * d, d);
+  const auto per_sample = F::linear(time, w.narrow(1, 0, d), to_context_->bias);  // (B, d_ctx)
+  const auto per_frame = F::linear(music, w.narrow(1, d, d));                     // (B, S, d_ctx)
+  const auto per_token = F::linear(displacement, w_displacement.mm(displacement_embedding_->weight),
+                                   torch::mv(w_displacement, displacement_embedding_->bias));  // (B, C, S, d_ctx)
+  return per_token + per_frame.unsqueeze(1) + per_sample.unsqueeze(1).unsqueeze(1);
+}
+
 torch::Tensor FootworkAdaptorImpl::forward(const torch::Tensor& raw, const torch::Tensor& time,
                                            const torch::Tensor& music, const torch::Tensor& trajectory) {
-  const int64_t C = raw.size(1), S = raw.size(2);
   // v_t = p_t - p_{t-1} per dancer, v_0 = 0: the footwork each dancer's path asks for. Taken
   // in the trajectory's dtype (fp32 under a bf16 model), then rounded once to the model's.
   const auto displacement = torch::cat({torch::zeros_like(trajectory.narrow(2, 0, 1)), torch::diff(trajectory, 1, 2)}, 2)
                                 .to(raw.scalar_type());
-  const auto context = to_context_(torch::cat({time.unsqueeze(1).unsqueeze(1).expand({-1, C, S, -1}),
-                                               music.unsqueeze(1).expand({-1, C, -1, -1}),
-                                               displacement_embedding_(displacement)},
-                                              -1));  // (B, C, S, d_ctx)
+  const auto context = context_of(time, music, displacement);  // (B, C, S, d_ctx)
   auto h = input_(raw);
   for (size_t i = 0; i < layers_->size(); ++i) {
     h = layers_->at<ConcatSquashLinearImpl>(i).forward(h, context);

@@ -117,6 +117,37 @@ TEST(Denoiser, FusionProjectionMixesDancers) {
   }
 }
 
+// Eq. 6's context is to_context of the concatenation [time ; music ; embedded displacement]:
+// the adaptor, which sums the blocks instead, gives what the concatenation gives.
+TEST(FootworkAdaptor, ContextIsTheLinearLayerOfTheConcatenation) {
+  torch::manual_seed(4);
+  auto c = tiny(FusionMode::kCountAgnostic, 3);
+  FootworkAdaptor adaptor(c);
+  const int64_t d = c.latent_dim;
+  const auto raw = torch::randn({2, 3, 12, 151}), trajectory = torch::randn({2, 3, 12, 2});
+  const auto time = torch::randn({2, d}), music = torch::randn({2, 12, d});
+  auto p = adaptor->named_parameters();
+  const auto displacement = torch::cat({torch::zeros({2, 3, 1, 2}), torch::diff(trajectory, 1, 2)}, 2);
+  namespace F = torch::nn::functional;
+  const auto context = F::linear(
+      torch::cat({time.view({2, 1, 1, d}).expand({-1, 3, 12, -1}), music.unsqueeze(1).expand({-1, 3, -1, -1}),
+                  F::linear(displacement, p["displacement_embedding.weight"], p["displacement_embedding.bias"])},
+                 -1),
+      p["to_context.weight"], p["to_context.bias"]);
+  auto h = F::linear(raw, p["input.weight"], p["input.bias"]);
+  for (int64_t i = 0; i < c.csl_layers; ++i) {
+    const auto layer = "layers." + std::to_string(i) + ".";
+    h = F::linear(h, p[layer + "layer.weight"], p[layer + "layer.bias"]) *
+            torch::sigmoid(F::linear(context, p[layer + "gate.weight"], p[layer + "gate.bias"])) +
+        F::linear(context, p[layer + "bias.weight"]);
+    if (i + 1 < c.csl_layers) h = torch::leaky_relu(h, 0.01);
+  }
+  const auto channels = torch::tensor(lower_body_channels(), torch::kLong);
+  const auto expected = raw.index_copy(-1, channels, (raw + h).index_select(-1, channels));
+  const auto x0 = adaptor(raw, time, music, trajectory);
+  EXPECT_TRUE(torch::allclose(x0, expected, 1e-5, 1e-5)) << (x0 - expected).abs().max();
+}
+
 TEST(FootworkAdaptor, ReplacesOnlyTheLowerBodyAndReadsDisplacements) {
   torch::manual_seed(3);
   auto c = tiny(FusionMode::kCountAgnostic, 2);
