@@ -25,6 +25,8 @@ torch::Tensor Rotary::apply(const torch::Tensor& x) const {
   return x * cos.to(x.dtype()) + rotated * sin.to(x.dtype());
 }
 
+Rotary Rotary::scaled(double factor) const { return {cos * factor, sin * factor}; }
+
 namespace {
 // Softmax over the last dimension of a tensor nothing else holds (fresh attention scores).
 // Without autograd it is computed in place: no second (B, h, Lq, Lk) tensor per attention.
@@ -63,17 +65,18 @@ KeysValues MultiHeadAttentionImpl::project_keys_values(const torch::Tensor& keys
 
 torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const Rotary& rotary_q,
                                              const KeysValues& keys_values, const torch::Tensor& key_bias) {
-  const auto q = rotary_q.apply(split_heads(to_q_(queries)));
+  // Scaling q, inside its rotation, touches Lq x d/h values, not the Lq x Lk scores; the same
+  // numbers whenever the scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up
+  // to float rounding.
+  const double scale = 1.0 / std::sqrt(static_cast<double>(queries.size(-1) / heads_));
+  const auto q = rotary_q.scaled(scale).apply(split_heads(to_q_(queries)));
   const auto &k = keys_values.k, &v = keys_values.v;
-  const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
-  // Scaling q touches Lq x d/h values, not the Lq x Lk scores; the same numbers whenever the
-  // scale is a power of two (head dims 4, 16, 64, 256), otherwise equal up to float rounding.
   // On the CPU in float32 the scores are never materialised, in sampling or in training.
   if (cpu_float32({&q, &k, &v}) || (!is_training() && !torch::GradMode::is_enabled() && cpu_bf16({&q, &k, &v}))) {
     const double dropout = is_training() ? attention_dropout_->probability() : 0.0;
-    return to_out_(blocked_attention(q * scale, k, v, key_bias, dropout, dropout > 0.0 ? model::draw_dropout_seed() : 0));
+    return to_out_(blocked_attention(q, k, v, key_bias, dropout, dropout > 0.0 ? model::draw_dropout_seed() : 0));
   }
-  auto scores = torch::matmul(q * scale, k.transpose(-1, -2));  // (B, h, Lq, Lk)
+  auto scores = torch::matmul(q, k.transpose(-1, -2));  // (B, h, Lq, Lk)
   if (key_bias.defined()) {
     scores = scores + key_bias.to(scores.dtype()).view({key_bias.size(0), 1, 1, key_bias.size(1)});
   }

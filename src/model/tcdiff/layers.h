@@ -14,6 +14,9 @@ struct Rotary {
   static Rotary at_positions(const torch::Tensor& positions, int64_t head_dim);
   // Rotates (B, heads, L, head_dim) queries or keys.
   torch::Tensor apply(const torch::Tensor& x) const;
+  // The same tables times `factor`: apply() then also scales, in the same pass (the attention
+  // scales its queries so).
+  Rotary scaled(double factor) const;
 };
 
 // One attention's projected keys (rotated) and values, (B, heads, Lk, d/h) each.

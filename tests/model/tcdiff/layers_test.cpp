@@ -171,6 +171,19 @@ TEST(Rotary, OnePassRotationAndItsGradientEqualTheOperations) {
   EXPECT_LT((g32.to(torch::kFloat64) - g64).abs().max().item<double>(), 1e-5);
 }
 
+// Scaled tables rotate and scale in one go, with their gradient: by a power of two exactly the
+// rotation times the factor (what the attention's queries rely on), otherwise up to rounding.
+TEST(Rotary, ScaledTablesRotateAndScale) {
+  torch::manual_seed(7);
+  const auto rotary = Rotary::at_positions(torch::arange(7), 8);
+  const auto x = torch::randn({2, 7, 3, 8}).transpose(1, 2).requires_grad_();
+  EXPECT_TRUE(torch::equal(rotary.scaled(0.125).apply(x), rotary.apply(x) * 0.125));
+  EXPECT_TRUE(torch::allclose(rotary.scaled(0.3).apply(x), rotary.apply(x) * 0.3, 1e-6, 1e-7));
+  const auto w = torch::randn({2, 3, 7, 8});
+  const auto g = torch::autograd::grad({(rotary.scaled(0.125).apply(x) * w).sum()}, {x})[0];
+  EXPECT_TRUE(torch::equal(g, torch::autograd::grad({(rotary.apply(x) * w).sum()}, {x})[0] * 0.125));
+}
+
 // bf16 inference rotates in float and rounds once: within rounding of the float rotation of the
 // same bf16 input, strided input too.
 TEST(Rotary, Bf16RotationIsTheFloatRotationRoundedOnce) {
