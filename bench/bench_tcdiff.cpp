@@ -1,4 +1,4 @@
-// Denoiser speed at the official layout's size: one forward pass, a whole guided DDIM sample
+// Denoiser speed at the official layout's size: one forward pass, one guided step, a whole guided DDIM sample
 // (small and paper configs, fp32 and bf16) and one training step; and the machine's fp32 and
 // bf16 GEMM rates for scale. Counters: GFLOP/s from the hand FLOP count (model/tcdiff/flops.h).
 #include <benchmark/benchmark.h>
@@ -51,6 +51,26 @@ void BM_DenoiserForwardPaper(benchmark::State& state) {
                                                  benchmark::Counter::kIs1000);
 }
 BENCHMARK(BM_DenoiserForwardPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One step of a guided sample: both branches in one forward, the music encoded beforehand, in
+// the denoiser that step runs (bf16: the copy every step but the last uses).
+void BM_GuidedForwardPaper(benchmark::State& state, diffusion::Precision precision) {
+  torch::manual_seed(0);
+  const auto config = official_size("paper");
+  motion::Normalizer normalizer = motion::Normalizer::fit(torch::randn({16, 151}));
+  tcdiff::Denoiser model(config);
+  model->eval();
+  diffusion::TrajectoryDiffusion diffusion(model, normalizer);
+  auto denoiser = diffusion::denoiser_in(model, precision);
+  torch::NoGradGuard no_grad;
+  const auto music = diffusion.encode_for_guidance(denoiser, torch::randn({1, 150, 876}));
+  const auto x = torch::randn({1, 5, 150, 151});
+  for (auto _ : state) benchmark::DoNotOptimize(diffusion.guided_x0(denoiser, x, music, 500, 2.0));
+}
+BENCHMARK_CAPTURE(BM_GuidedForwardPaper, fp32, diffusion::Precision::kFp32)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_GuidedForwardPaper, bf16, diffusion::Precision::kBf16)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 void BM_GuidedSample50(benchmark::State& state, const std::string& preset, diffusion::Precision precision) {
   torch::manual_seed(0);
