@@ -59,7 +59,9 @@ TEST(MeshTif, DancersWalkingThroughEachOtherCollideOnlyWhileCrossing) {
       EXPECT_EQ(counts[f].item<int64_t>(), 1) << "frame " << f;
       ++must;
     }
-    if (delta > extent[f].item<double>()) EXPECT_EQ(counts[f].item<int64_t>(), 0) << "frame " << f;
+    if (delta > extent[f].item<double>()) {
+      EXPECT_EQ(counts[f].item<int64_t>(), 0) << "frame " << f;
+    }
   }
   EXPECT_GE(must, 1);
   EXPECT_GE(counts.sum().item<int64_t>(), 3);

@@ -135,6 +135,7 @@ TROUPE_INLINE float exponentiate_and_sum(float* x, int64_t n, float shift) {
   return sum;
 }
 
+// The logistic function, 1 / (1 + e^-x), through e^-|x| so that exp never overflows.
 TROUPE_INLINE float sigmoid(float x) {
   const float e = exp_nonpositive(-std::abs(x));
   return (x >= 0.0f ? 1.0f : e) / (1.0f + e);

@@ -329,9 +329,7 @@ torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const tor
   });
   return out.flatten(2);
 }
-}  // namespace
 
-namespace {
 bool cpu_tensors_of(torch::Dtype dtype, std::initializer_list<const torch::Tensor*> tensors) {
   for (const auto* t : tensors) {
     if (!t->device().is_cpu() || t->scalar_type() != dtype) return false;

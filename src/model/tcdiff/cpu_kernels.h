@@ -1,7 +1,8 @@
 #pragma once
-// CPU fast paths of the denoiser's layers (layers.h) for float32 tensors. Each computes what the
-// layer's libtorch operations compute, in fewer passes over memory; other devices and dtypes
-// keep the operations.
+// CPU fast paths of the denoiser's layers (layers.h) for float32 tensors, and for bfloat16 ones in
+// inference (diffusion/precision.h). Each computes what the layer's libtorch operations compute,
+// in fewer passes over memory (bf16: in float, rounded once); other devices and dtypes keep the
+// operations.
 #include <torch/torch.h>
 
 namespace troupe::tcdiff {
