@@ -23,6 +23,17 @@ torch::Tensor map_row_chunks(const torch::Tensor& rows,
 torch::Tensor map_row_chunks(const torch::Tensor& rows, const torch::Tensor& more_rows,
                              const std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&)>& layer);
 
+// part(first, size) -> its samples' outputs (size, ...), for a part that works on each of a
+// batch's samples alone; returns part(0, count), computed on the CPU in inference as one equal
+// share of the samples per thread, each thread running its whole part (all its operations
+// single-threaded), where the batch splits evenly over the threads, and otherwise in one call.
+// For parts of products big enough that libtorch's own threading of them already keeps every
+// thread busy (a denoiser's 750 tokens x 512 per sample): a split must leave no thread idle.
+// What it saves is the work between the products, which a thread then does for its own samples
+// instead of the other threads waiting while it hands out one small operation after another.
+torch::Tensor map_batch_per_thread(const torch::Device& device, int64_t count,
+                                   const std::function<torch::Tensor(int64_t first, int64_t size)>& part);
+
 // layer: a module holder whose forward maps (rows, F) -> (rows, F'). Returns (..., F').
 template <typename Layer>
 torch::Tensor apply_to_rows(Layer& layer, const torch::Tensor& x) {

@@ -53,6 +53,10 @@ KeysValues KeysValues::followed_by(const KeysValues& more) const {
   return {torch::cat({k, more.k}, 2), torch::cat({v, more.v}, 2)};
 }
 
+KeysValues KeysValues::rows(int64_t begin, int64_t count) const {
+  return {k.narrow(0, begin, count), v.narrow(0, begin, count)};
+}
+
 torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& queries, const torch::Tensor& keys_values,
                                               const Rotary& rotary_q, const Rotary& rotary_k,
                                               const torch::Tensor& key_bias) {
@@ -177,10 +181,21 @@ DecoderBlockImpl::DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, d
 torch::Tensor DecoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
                                         const Rotary& rotary_x, const Rotary& rotary_memory,
                                         const torch::Tensor& self_key_bias, const KeysValues* memory_prefix) {
+  return conditioned(x, self_attended(x, rotary_x, self_key_bias), memory, time, rotary_x, rotary_memory,
+                     memory_prefix);
+}
+
+torch::Tensor DecoderBlockImpl::self_attended(const torch::Tensor& x, const Rotary& rotary_x,
+                                              const torch::Tensor& self_key_bias) {
   const auto normed = norm_self_(x);
-  const auto attended = self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias);
-  const int64_t rows = time.size(0);  // B, or G B for x shared by G condition groups
-  auto h = film_self_->residual_add(repeat_batch(x, rows), dropout_(repeat_batch(attended, rows)), time);
+  return self_attention_(normed, normed, rotary_x, rotary_x, self_key_bias);
+}
+
+torch::Tensor DecoderBlockImpl::conditioned(const torch::Tensor& x, const torch::Tensor& attended,
+                                            const torch::Tensor& memory, const torch::Tensor& time,
+                                            const Rotary& rotary_x, const Rotary& rotary_memory,
+                                            const KeysValues* memory_prefix) {
+  auto h = film_self_->residual_add(x, dropout_(attended), time);
   auto memory_keys_values = cross_keys_values(memory, rotary_memory);
   if (memory_prefix != nullptr) memory_keys_values = memory_prefix->followed_by(memory_keys_values);
   h = film_cross_->residual_add(h, dropout_(cross_attention_->attend(norm_cross_(h), rotary_x, memory_keys_values)),

@@ -23,6 +23,7 @@ struct Rotary {
 struct KeysValues {
   torch::Tensor k, v;
   KeysValues followed_by(const KeysValues& more) const;  // concatenated along Lk
+  KeysValues rows(int64_t begin, int64_t count) const;     // samples begin..begin+count-1
 };
 
 // torch::nn::Linear (the same parameters) whose CPU inference runs on oneDNN with the bias in the
@@ -129,13 +130,19 @@ class DecoderBlockImpl : public torch::nn::Module {
   DecoderBlockImpl(int64_t dim, int64_t heads, int64_t ff_dim, double dropout);
   // x (B, L, d), memory (B, M, d), time (B, d), self_key_bias (B, L) or undefined: the
   // self-attention's key mask (padding dancers' tokens). With memory_prefix, the
-  // cross-attention's keys and values are memory_prefix's followed by memory's.
-  // x may also be shared by G groups of conditions (both classifier-free guidance branches):
-  // x and self_key_bias (B, ...), memory and time (G B, ...). The self-attention, which sees
-  // neither condition, then runs once for the B rows, and the block returns (G B, L, d).
+  // cross-attention's keys and values are memory_prefix's followed by memory's. -> (B, L, d)
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& memory, const torch::Tensor& time,
                         const Rotary& rotary_x, const Rotary& rotary_memory, const torch::Tensor& self_key_bias = {},
                         const KeysValues* memory_prefix = nullptr);
+  // forward in its two parts, so that x shared by G groups of conditions (both classifier-free
+  // guidance branches) runs the self-attention, which sees neither condition, once:
+  // x (B, L, d) -> the self-attention's output (B, L, d), before FiLM;
+  torch::Tensor self_attended(const torch::Tensor& x, const Rotary& rotary_x, const torch::Tensor& self_key_bias = {});
+  // then x and that output repeated for every group (rows = G B, L, d), with memory and time of
+  // the rows -> (rows, L, d).
+  torch::Tensor conditioned(const torch::Tensor& x, const torch::Tensor& attended, const torch::Tensor& memory,
+                            const torch::Tensor& time, const Rotary& rotary_x, const Rotary& rotary_memory,
+                            const KeysValues* memory_prefix = nullptr);
   // The cross-attention's keys and values of memory rows (B, M, d) at rotary positions.
   KeysValues cross_keys_values(const torch::Tensor& memory, const Rotary& rotary_memory);
 

@@ -1,6 +1,7 @@
 #include "model/tcdiff/multi_dancer_transformer.h"
 
 #include "model/dancer_mask.h"
+#include "model/common/rows.h"
 
 namespace troupe::tcdiff {
 namespace nn = torch::nn;
@@ -30,15 +31,34 @@ torch::Tensor MultiDancerTransformerImpl::forward(const torch::Tensor& tokens, c
   auto key_bias = model::absent_key_bias(present, x.options());
   if (key_bias.defined()) key_bias = key_bias.unsqueeze(1).expand({B, S, C}).reshape({B, S * C});
   const int64_t rows = time.size(0);  // B, or G B for tokens shared by G condition groups
-  for (size_t i = 0; i < blocks_->size(); ++i) {
-    x = blocks_[i]->as<DecoderBlockImpl>()->forward(x, memory, time, rotary_x, rotary_memory, key_bias,
-                                                    memory_prefix != nullptr ? &(*memory_prefix)[i] : nullptr);
-    if (key_bias.defined()) key_bias = repeat_batch(key_bias, rows);  // x has all rows after the first block
+  torch::Tensor shared_attended;      // the first block's self-attention, run once for shared tokens
+  if (x.size(0) != rows) {
+    shared_attended = repeat_batch(block(0)->self_attended(x, rotary_x, key_bias), rows);
+    x = repeat_batch(x, rows);
+    if (key_bias.defined()) key_bias = repeat_batch(key_bias, rows);
   }
-  const auto raw = output_projection_(x).reshape({rows, S, C, -1}).permute({0, 2, 1, 3});  // r: (G B, C, S, 151)
-  if (!footwork_adaptor_) return raw;
-  return footwork_adaptor_(raw, time, music, repeat_batch(trajectory, rows));
+  const auto trajectories = repeat_batch(trajectory, rows);
+  // From here on every operation works on each row alone.
+  const auto rows_from = [&](int64_t begin, int64_t count) {  // -> x0 of the rows (count, C, S, 151)
+    const auto part = [&](const torch::Tensor& t) { return t.defined() ? t.narrow(0, begin, count) : t; };
+    const auto part_memory = part(memory), part_time = part(time), part_key_bias = part(key_bias);
+    auto h = part(x);
+    for (size_t i = 0; i < blocks_->size(); ++i) {
+      const auto prefix = memory_prefix != nullptr ? (*memory_prefix)[i].rows(begin, count) : KeysValues{};
+      const auto* part_prefix = memory_prefix != nullptr ? &prefix : nullptr;
+      h = i == 0 && shared_attended.defined()
+              ? block(0)->conditioned(h, part(shared_attended), part_memory, part_time, rotary_x, rotary_memory,
+                                      part_prefix)
+              : block(i)->forward(h, part_memory, part_time, rotary_x, rotary_memory, part_key_bias, part_prefix);
+    }
+    const auto raw = output_projection_(h).reshape({count, S, C, -1}).permute({0, 2, 1, 3});  // r
+    if (!footwork_adaptor_) return raw;
+    return footwork_adaptor_(raw, part_time, part(music), part(trajectories));
+  };
+  return model::map_batch_per_thread(x.device(), rows, rows_from);
 }
+
+DecoderBlockImpl* MultiDancerTransformerImpl::block(size_t i) { return blocks_[i]->as<DecoderBlockImpl>(); }
 
 std::vector<KeysValues> MultiDancerTransformerImpl::cross_keys_values(const torch::Tensor& memory) {
   const auto rotary_memory = Rotary::at_positions(torch::arange(memory.size(1), memory.device()), head_dim_);

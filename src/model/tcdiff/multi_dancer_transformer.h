@@ -30,6 +30,7 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
   std::vector<KeysValues> cross_keys_values(const torch::Tensor& memory);
 
  private:
+  DecoderBlockImpl* block(size_t i);
   int64_t head_dim_;
   torch::nn::ModuleList blocks_{nullptr};
   torch::nn::Linear output_projection_{nullptr};

@@ -1,19 +1,19 @@
 // Per-row layers by chunks of rows (model/common/rows.h) against the layer on all rows at once.
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <atomic>
+#include <mutex>
+#include <set>
 
+#include "common/threads.h"
 #include "model/common/rows.h"
 
 namespace troupe::model {
 namespace {
 
-struct Threads {
-  explicit Threads(int count) : before(torch::get_num_threads()) { torch::set_num_threads(count); }
-  ~Threads() { torch::set_num_threads(before); }
-  int before;
-};
+using Threads = testing::ThreadCount;
 
 torch::nn::Sequential mlp() {
   torch::manual_seed(3);
@@ -72,6 +72,58 @@ TEST(RowChunks, KeepsLeadingDimensions) {
   const auto y = apply_to_rows(layer, x);
   ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 5, 30, 8}));
   EXPECT_TRUE(torch::allclose(y, layer->forward(x), 1e-5, 1e-6));
+}
+
+// The calls map_batch_per_thread makes: (first, size) of each, and whether each ran with
+// gradients off inside a parallel region (its operations on its own thread).
+struct BatchCalls {
+  std::set<std::pair<int64_t, int64_t>> ranges;
+  bool every_call_without_gradients_in_parallel = true;
+};
+
+BatchCalls batch_calls(int64_t count, const torch::Device& device = torch::kCPU) {
+  BatchCalls calls;
+  std::mutex mutex;
+  const auto x = torch::arange(count);
+  const auto y = map_batch_per_thread(device, count, [&](int64_t first, int64_t size) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    calls.ranges.insert({first, size});
+    calls.every_call_without_gradients_in_parallel &=
+        !torch::GradMode::is_enabled() && at::in_parallel_region();
+    return x.narrow(0, first, size) * 10;
+  });
+  EXPECT_TRUE(torch::equal(y, x * 10)) << "the shares come back in the batch's order";
+  return calls;
+}
+
+using Ranges = std::set<std::pair<int64_t, int64_t>>;
+
+TEST(BatchPerThread, OneEqualShareOfTheSamplesPerThread) {
+  const torch::NoGradGuard no_grad;
+  {
+    const Threads guard(2);
+    const auto calls = batch_calls(4);
+    EXPECT_EQ(calls.ranges, (Ranges{{0, 2}, {2, 2}}));
+    // Grad mode is per thread: the second thread must not build autograd graphs.
+    EXPECT_TRUE(calls.every_call_without_gradients_in_parallel);
+  }
+  const Threads guard(4);
+  EXPECT_EQ(batch_calls(4).ranges, (Ranges{{0, 1}, {1, 1}, {2, 1}, {3, 1}}));
+}
+
+// A split that would leave a thread idle, or one with gradients, keeps the batch whole: libtorch's
+// own threading of its operations is then the better use of the threads.
+TEST(BatchPerThread, WholeBatchWhereASplitWouldIdleAThread) {
+  const Ranges whole{{0, 2}};
+  {
+    const Threads guard(2);
+    EXPECT_EQ(batch_calls(2).ranges, whole);  // grad mode is on
+    const torch::NoGradGuard no_grad;
+    EXPECT_EQ(batch_calls(3).ranges, (Ranges{{0, 3}}));
+  }
+  const torch::NoGradGuard no_grad;
+  const Threads guard(4);
+  EXPECT_EQ(batch_calls(2).ranges, whole);
 }
 
 }  // namespace

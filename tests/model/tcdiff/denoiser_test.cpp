@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "common/threads.h"
 #include "core/error.h"
 #include "model/tcdiff/footwork_adaptor.h"
 
@@ -81,6 +82,35 @@ TEST(Denoiser, XtSharedByConditionGroupsEqualsTheRepeatedXt) {
     EXPECT_GT((shared.narrow(0, 0, 2) - shared.narrow(0, 2, 2)).abs().max().item<float>(), 1e-3);
   }
   EXPECT_THROW(model->denoise(x, encoded, t.narrow(0, 0, 3), present), c10::Error);  // 3 rows of t for 4 of music
+}
+
+// In CPU inference the condition rows after the shared part split over the threads, one share
+// each (model::map_batch_per_thread): every thread count gives the one-thread x0, with padding
+// dancers, cached music keys and values and not, rows of different times and music.
+TEST(Denoiser, RowsSplitOverThreadsGiveTheOneThreadX0) {
+  torch::manual_seed(6);
+  Denoiser model(tiny(FusionMode::kPaper, 3));
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const auto& c = model->config();
+  const auto x = torch::randn({2, 3, c.window, c.frame_dim}), music = torch::randn({4, c.window, c.music_dim});
+  const auto present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+  const auto t = torch::tensor({250, 40, 250, 900}, torch::kLong);
+  auto encoded = model->encode_music(music, torch::tensor({true, true, false, false}));
+  for (const bool cached : {false, true}) {
+    if (cached) model->cache_music_keys_values(encoded);
+    torch::Tensor one_thread;
+    {
+      const testing::ThreadCount threads(1);
+      one_thread = model->denoise(x, encoded, t, present);
+    }
+    for (int threads : {2, 4}) {
+      const testing::ThreadCount guard(threads);
+      const auto split = model->denoise(x, encoded, t, present);
+      EXPECT_TRUE(torch::allclose(split, one_thread, 1e-5, 1e-5))
+          << threads << " threads, cached " << cached << ": " << (split - one_thread).abs().max();
+    }
+  }
 }
 
 TEST(Denoiser, CountAgnosticModelServesAnyDancerCount) {
