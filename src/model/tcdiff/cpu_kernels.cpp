@@ -97,20 +97,37 @@ void rotate_row(const c10::BFloat16* x, const float* c, const float* s, int64_t 
   rotate_row_of(x, c, s, dim, out);
 }
 
-// Each row of the bf16 scores s (rows x n) -> its softmax weights, in place: the exponentials,
-// their sum and the division in float (row: n floats of scratch), each weight rounded once.
-// bias (n) or null.
-TROUPE_VECTOR_CLONES
-void softmax_rows_bf16(c10::BFloat16* s, int64_t rows, int64_t n, const float* bias, float* row) {
-  for (int64_t r = 0; r < rows; ++r) {
-    c10::BFloat16* x = s + r * n;
-    for (int64_t j = 0; j < n; ++j) row[j] = static_cast<float>(x[j]);
+// R rows of the bf16 scores s (leading dimension n) -> their softmax weights, in place: the
+// exponentials, their sum and the division in float (rows: R x n floats of scratch), each weight
+// rounded once. bias (n) or null.
+template <int R>
+TROUPE_INLINE void softmax_of_rows_bf16(c10::BFloat16* s, int64_t n, const float* bias, float* rows) {
+  float* row[R];
+  for (int r = 0; r < R; ++r) {
+    row[r] = rows + r * n;
+    const c10::BFloat16* x = s + r * n;
+    for (int64_t j = 0; j < n; ++j) row[r][j] = static_cast<float>(x[j]);
     if (bias != nullptr) {
-      for (int64_t j = 0; j < n; ++j) row[j] += bias[j];
+      for (int64_t j = 0; j < n; ++j) row[r][j] += bias[j];
     }
-    const float scale = 1.0f / exponentiate_and_sum(row, n, max_of(row, n));
-    for (int64_t j = 0; j < n; ++j) x[j] = static_cast<c10::BFloat16>(row[j] * scale);
   }
+  float max[R], sum[R];
+  for (int r = 0; r < R; ++r) max[r] = max_of(row[r], n);
+  exponentiate_and_sum_rows<R>(row, n, max, sum);
+  for (int r = 0; r < R; ++r) {
+    const float scale = 1.0f / sum[r];
+    c10::BFloat16* x = s + r * n;
+    for (int64_t j = 0; j < n; ++j) x[j] = static_cast<c10::BFloat16>(row[r][j] * scale);
+  }
+}
+
+// Each row of the bf16 scores s (rows x n) -> its softmax weights, in place, two rows at a time
+// (vector_math.h: their reductions overlap). scratch: 2 n floats.
+TROUPE_VECTOR_CLONES
+void softmax_rows_bf16(c10::BFloat16* s, int64_t rows, int64_t n, const float* bias, float* scratch) {
+  int64_t r = 0;
+  for (; r + 2 <= rows; r += 2) softmax_of_rows_bf16<2>(s + r * n, n, bias, scratch);
+  if (r < rows) softmax_of_rows_bf16<1>(s + r * n, n, bias, scratch);
 }
 
 // One row of LayerNorm: y = (x - mean) / sqrt(variance + eps) * w + b in float (row: n floats
@@ -316,13 +333,13 @@ torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const tor
   const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
   at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
     auto buffer = torch::empty({std::min(kQueryBlock, queries) * keys}, q.options());
-    std::vector<float> row(static_cast<size_t>(keys));
+    std::vector<float> scratch(static_cast<size_t>(2 * keys));
     for (int64_t task = begin; task < end; ++task) {
       const int64_t b = task / (heads * blocks), h = task / blocks % heads, first = task % blocks * kQueryBlock;
       const int64_t rows = std::min(kQueryBlock, queries - first);
       auto weights = buffer.narrow(0, 0, rows * keys).view({rows, keys});
       at::mm_out(weights, matrix_at(q, b, h, first, rows, dim), matrix_at(k, b, h, 0, keys, dim).t());
-      softmax_rows_bf16(weights.data_ptr<c10::BFloat16>(), rows, keys, bias_of(bias, b, keys), row.data());
+      softmax_rows_bf16(weights.data_ptr<c10::BFloat16>(), rows, keys, bias_of(bias, b, keys), scratch.data());
       auto rows_out = matrix_at(out_heads, b, h, first, rows, dim);
       at::mm_out(rows_out, weights, matrix_at(v, b, h, 0, keys, dim));
     }

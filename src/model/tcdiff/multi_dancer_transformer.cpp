@@ -1,7 +1,7 @@
 #include "model/tcdiff/multi_dancer_transformer.h"
 
-#include "model/dancer_mask.h"
 #include "model/common/rows.h"
+#include "model/dancer_mask.h"
 
 namespace troupe::tcdiff {
 namespace nn = torch::nn;
