@@ -25,7 +25,7 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
   // self-attention, before any condition, then runs once (DecoderBlockImpl::self_attended).
   // Everything after it works on each of the G B rows alone, and in CPU inference runs one share
   // of the rows per thread where they split evenly (model::map_batch_per_thread): a guided bf16
-  // sample at the paper size took 0.92 of the time on 2 threads (docs/tcdiff.md, "Sixth round").
+  // sample at the paper size took about 0.94 of the time on 2 threads (docs/tcdiff.md, "Sixth round").
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
                         const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {},
                         const std::vector<KeysValues>* memory_prefix = nullptr);
