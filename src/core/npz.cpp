@@ -183,6 +183,10 @@ void NpzWriter::add_string(const std::string& name, const std::string& utf8) {
   add_npy(name, npy_bytes("<U" + std::to_string(data.size() / 4), {}, data));
 }
 
+namespace {
+constexpr zip_uint16_t kDosDate1980 = (0 << 9) | (1 << 5) | 1;  // years since 1980, month, day
+}  // namespace
+
 void NpzWriter::write(const std::string& path) const {
   // libzip deletes an archive with no entries instead of writing one.
   if (members_.empty()) fail_file(path, "an .npz needs at least one member");
@@ -199,6 +203,10 @@ void NpzWriter::write(const std::string& path) const {
       }
       if (zip_set_file_compression(zip.get(), static_cast<zip_uint64_t>(index), ZIP_CM_STORE, 0) != 0)
         fail_file(path, "cannot store " + member + " uncompressed: " + zip_strerror(zip.get()));
+      // numpy's savez stamps every member 1980-01-01 00:00 (DOS time 0, date 0x21) instead of
+      // the clock, so the same arrays give the same bytes: a dance of one seed hashes the same.
+      if (zip_file_set_dostime(zip.get(), static_cast<zip_uint64_t>(index), 0, kDosDate1980, 0) != 0)
+        fail_file(path, "cannot stamp " + member + ": " + zip_strerror(zip.get()));
     }
     if (zip_close(zip.get()) != 0) fail_file(path, std::string("cannot write: ") + zip_strerror(zip.get()));
     zip.release();  // zip_close freed it

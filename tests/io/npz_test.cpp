@@ -81,6 +81,7 @@ import sys, zipfile
 import numpy as np
 path = sys.argv[1]
 assert all(i.compress_type == zipfile.ZIP_STORED for i in zipfile.ZipFile(path).infolist())
+assert all(i.date_time == (1980, 1, 1, 0, 0, 0) for i in zipfile.ZipFile(path).infolist())  # as np.savez
 d = np.load(path)
 assert sorted(d.files) == ['empty', 'fps', 'frame_ids', 'inner_nul', 'poses', 'title', 'trans', 'up'], d.files
 p = d['poses']
@@ -101,6 +102,20 @@ TEST(NpzWrite, NumpyLoadsOurNpz) {
   motion_writer().write(path);
   EXPECT_TRUE(troupe::testing::python_accepts(python, kPythonCheck, path));
   std::filesystem::remove(path);
+}
+
+// Every member carries numpy's fixed 1980-01-01 stamp, not the clock: the same arrays written
+// twice give the same bytes.
+TEST(NpzWrite, SameArraysGiveTheSameBytes) {
+  const std::string first = temp_path("stamp_1.npz"), second = temp_path("stamp_2.npz");
+  motion_writer().write(first);
+  motion_writer().write(second);
+  const std::string bytes = read_bytes(first);
+  ASSERT_GT(bytes.size(), 14u);
+  EXPECT_EQ(bytes.substr(10, 4), std::string("\x00\x00\x21\x00", 4)) << "the first member's DOS time and date";
+  EXPECT_EQ(read_bytes(second), bytes);
+  std::filesystem::remove(first);
+  std::filesystem::remove(second);
 }
 
 TEST(NpzWrite, RefusesWhatNumpyCouldNotReadBack) {
