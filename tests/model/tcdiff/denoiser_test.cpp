@@ -60,18 +60,34 @@ TEST(Denoiser, CachedMusicKeysAndValuesGiveTheSameX0) {
   EXPECT_GT((other_time - cached).abs().max().item<float>(), 1e-3);  // the time tokens still count
 }
 
-// Both guidance branches share x_t: denoising it once for their 2 B rows of conditions equals
-// denoising it repeated, with padding dancers, the paper's fusion, cached music and not.
-TEST(Denoiser, XtSharedByConditionGroupsEqualsTheRepeatedXt) {
-  torch::manual_seed(5);
-  Denoiser model(tiny(FusionMode::kPaper, 3));
-  model->eval();
+// x_t of two samples of three dancers (the first sample's third one padding) shared by the two
+// guidance branches' 2 B = 4 rows of conditions, in the paper's fusion, in inference.
+class SharedXt : public ::testing::Test {
+ protected:
+  SharedXt() {
+    torch::manual_seed(5);
+    model = Denoiser(tiny(FusionMode::kPaper, 3));
+    model->eval();
+    const auto& c = model->config();
+    x = torch::randn({2, 3, c.window, c.frame_dim});
+    music = torch::randn({2, c.window, c.music_dim});
+  }
+  // Both branches' music: the samples' own, then none.
+  EncodedMusic guidance_music(const torch::Tensor& music_rows) {
+    return model->encode_music(music_rows, torch::tensor({true, true, false, false}));
+  }
+
   torch::NoGradGuard no_grad;
-  const auto& c = model->config();
-  const auto x = torch::randn({2, 3, c.window, c.frame_dim}), music = torch::randn({2, c.window, c.music_dim});
-  const auto present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+  Denoiser model{nullptr};
+  torch::Tensor x, music;
+  const torch::Tensor present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+};
+
+// Denoising the shared x_t once for the 2 B rows of conditions equals denoising it repeated,
+// with padding dancers, cached music and not.
+TEST_F(SharedXt, EqualsTheRepeatedXt) {
   const auto t = torch::tensor({250, 250, 250, 250}, torch::kLong);
-  auto encoded = model->encode_music(torch::cat({music, music}), torch::tensor({true, true, false, false}));
+  auto encoded = guidance_music(torch::cat({music, music}));
   for (const bool cached : {false, true}) {
     if (cached) model->cache_music_keys_values(encoded);
     const auto shared = model->denoise(x, encoded, t, present);
@@ -85,18 +101,11 @@ TEST(Denoiser, XtSharedByConditionGroupsEqualsTheRepeatedXt) {
 }
 
 // In CPU inference the condition rows after the shared part split over the threads, one share
-// each (model::map_batch_per_thread): every thread count gives the one-thread x0, with padding
-// dancers, cached music keys and values and not, rows of different times and music.
-TEST(Denoiser, RowsSplitOverThreadsGiveTheOneThreadX0) {
-  torch::manual_seed(6);
-  Denoiser model(tiny(FusionMode::kPaper, 3));
-  model->eval();
-  torch::NoGradGuard no_grad;
-  const auto& c = model->config();
-  const auto x = torch::randn({2, 3, c.window, c.frame_dim}), music = torch::randn({4, c.window, c.music_dim});
-  const auto present = torch::tensor({true, true, false, true, true, true}).view({2, 3});
+// each (model::map_batch_per_thread): every thread count gives the one-thread x0, with cached
+// music keys and values and not, rows of different times and music.
+TEST_F(SharedXt, RowsSplitOverThreadsGiveTheOneThreadX0) {
   const auto t = torch::tensor({250, 40, 250, 900}, torch::kLong);
-  auto encoded = model->encode_music(music, torch::tensor({true, true, false, false}));
+  auto encoded = guidance_music(torch::cat({music, torch::randn_like(music)}));
   for (const bool cached : {false, true}) {
     if (cached) model->cache_music_keys_values(encoded);
     torch::Tensor one_thread;
