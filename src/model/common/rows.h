@@ -7,6 +7,7 @@
 //     the whole layer on its chunk. At the DBN's sizes (500 tokens of width 64), OpenBLAS's own
 //     threading of one product is slower than one thread, and the elementwise operations between
 //     the products (biases, GELU) are too small for libtorch to spread over threads at all.
+// The same split at the scale of whole samples: map_batch_per_thread, below.
 #include <torch/torch.h>
 
 #include <functional>
