@@ -1,21 +1,39 @@
 #!/usr/bin/env bash
-# Rebuilds the bundled model (models/troupe-synth-v2) from scratch on CPU: one hour of
-# Troupe-Synth, its cache, the small DBN and the small count-agnostic denoiser, then packs them.
-# The committed model was made by exactly these commands (docs/model_card.md has the figures).
-# Takes about 1 h on 2 cores; WORK holds the data and runs (about 1 GB).
+# Builds the bundled model (models/troupe-synth-v3) on CPU: two hours of Troupe-Synth, its cache,
+# the small DBN and the small count-agnostic denoiser, then packs them. Every stage resumes:
+# run the script again after any stop (a killed process, a reboot, a new session) and it goes on
+# from the last checkpoint, so the denoiser's long run can span several sittings. Everything runs
+# at the lowest priority (nice 19) so that builds and benchmarks beside it keep the cores.
+#
+#   bash scripts/train_bundled_model.sh            # train (or go on) to MOTION_STEPS, then pack
+#   PACK_ONLY=1 bash scripts/train_bundled_model.sh # pack the newest checkpoints now
+#
+# WORK holds the data and runs (about 2 GB, outside git). docs/model_card.md has the figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-WORK=${WORK:-/tmp/troupe-bundle}
-MOTION_STEPS=${MOTION_STEPS:-3000}
+WORK=${WORK:-/var/tmp/troupe-bundle-v3}
+MOTION_STEPS=${MOTION_STEPS:-60000}
+DBN_STEPS=${DBN_STEPS:-2000}
+MODEL_ID=${MODEL_ID:-troupe-synth-v3}
 T=build/troupe
+run() { nice -n 19 "$T" --quiet "$@"; }
+resume_flag() { [ -f "$1/checkpoint.pt" ] && echo --resume || true; }
 mkdir -p "$WORK"
-$T --threads 2 synth --out "$WORK/synth" --sequences 120 --seconds 30 --dancers 2,3,4,5,6 --seed 1
-$T --threads 2 data prepare "$WORK/synth" --out "$WORK/cache"
-# The two networks train side by side, one thread each.
-$T --threads 1 train dbn --data "$WORK/cache" --config small --out "$WORK/dbn" --steps 2000 --batch 32 --input-noise 0.03 \
-  --log-every 100 --checkpoint-every 250 &
-$T --threads 1 train motion --data "$WORK/cache" --config small --fusion count-agnostic --out "$WORK/motion" \
-  --steps "$MOTION_STEPS" --batch 4 --log-every 25 --checkpoint-every 100 --val-every 500 &
-wait
-$T model pack --dbn "$WORK/dbn/checkpoint.pt" --motion "$WORK/motion/checkpoint.pt" \
-  --out models/troupe-synth-v2 --id troupe-synth-v2
+
+if [ -z "${PACK_ONLY:-}" ]; then
+  [ -d "$WORK/synth" ] || run --threads 2 synth --out "$WORK/synth" --sequences 240 --seconds 30 \
+    --dancers 2,3,4,5,6 --seed 1
+  [ -d "$WORK/cache" ] || run --threads 2 data prepare "$WORK/synth" --out "$WORK/cache"
+  # The two networks train side by side, one thread each.
+  pids=()
+  run --threads 1 train dbn --data "$WORK/cache" --config small --out "$WORK/dbn" --steps "$DBN_STEPS" --batch 32 \
+    --input-noise 0.03 --log-every 100 --checkpoint-every 250 $(resume_flag "$WORK/dbn") &
+  pids+=($!)
+  run --threads 1 train motion --data "$WORK/cache" --config small --fusion count-agnostic --out "$WORK/motion" \
+    --steps "$MOTION_STEPS" --batch 8 --log-every 50 --checkpoint-every 200 --val-every 1000 \
+    $(resume_flag "$WORK/motion") &
+  pids+=($!)
+  for pid in "${pids[@]}"; do wait "$pid"; done
+fi
+"$T" model pack --dbn "$WORK/dbn/checkpoint.pt" --motion "$WORK/motion/checkpoint.pt" \
+  --out "models/$MODEL_ID" --id "$MODEL_ID"

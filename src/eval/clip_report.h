@@ -19,4 +19,8 @@ namespace troupe::eval {
 // Throws Error naming a set's path when it gives fewer than 2 scored windows under the protocol.
 nlohmann::json evaluate_clip_sets(const ClipSet& generated, const ClipSet& reference, const Protocol& protocol);
 
+// The same report for generated motion without ground truth (evaluate_without_reference): no
+// `reference`, and each dancer count's row needs one scored window.
+nlohmann::json evaluate_clip_set_alone(const ClipSet& generated, const Protocol& protocol);
+
 }  // namespace troupe::eval

@@ -89,6 +89,7 @@ void add_clip(ClipSet& set, const std::string& name, const exporting::GroupMotio
   GroupClip clip;
   clip.joints = motion.joints;
   clip.smpl = motion.smpl;
+  clip.contacts = motion.contacts;
   clip.music_beat_times = beat_times(music_path(name, own_music, options), options);
   set.names.push_back(name);
   set.clips.push_back(std::move(clip));

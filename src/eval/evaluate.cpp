@@ -11,6 +11,7 @@
 #include "eval/mesh_tif.h"
 #include "eval/pfc.h"
 #include "eval/tif.h"
+#include "motion/contacts.h"
 
 namespace troupe::eval {
 using nlohmann::json;
@@ -25,6 +26,7 @@ struct Chunk {
   std::vector<int64_t> beats;  // music beat frames within the window
   torch::Tensor trajectory;    // (C, L, 2) or undefined
   motion::SmplMotion smpl;     // (C, L, 24, 3) and (C, L, 3), or undefined
+  torch::Tensor contacts;      // (C, L, 4)
 };
 
 void validate(const GroupClip& clip, const std::string& what) {
@@ -39,6 +41,9 @@ void validate(const GroupClip& clip, const std::string& what) {
   const std::vector<int64_t> trans_shape = {j.size(0), j.size(1), 3};
   if (s.poses.defined() && (s.poses.sizes() != j.sizes() || !s.trans.defined() || s.trans.sizes() != trans_shape))
     throw Error(what + ": SMPL poses must be (C, T, 24, 3) and trans (C, T, 3) like the joints");
+  const std::vector<int64_t> contacts_shape = {j.size(0), j.size(1), 4};
+  if (clip.contacts.defined() && clip.contacts.sizes() != contacts_shape)
+    throw Error(what + ": foot contacts must be (C, T, 4) like the joints");
 }
 
 // Windows of chunk_frames every chunk_stride frames (a shorter clip is one window), after the
@@ -65,6 +70,7 @@ std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol
     validate(clip, what + " clip " + std::to_string(i));
     const Windows w = windows_of(clip.joints.size(1), p, generated);
     const auto beats = beat_frames(clip.music_beat_times, p.fps, w.frames);
+    const auto contacts = clip.contacts.defined() ? clip.contacts : motion::foot_contacts(clip.joints);
     for (int64_t start = 0; start + w.length <= w.frames; start += w.stride) {
       const auto frames = Slice(start, start + w.length);
       Chunk c;
@@ -75,6 +81,7 @@ std::vector<Chunk> chunks_of(const std::vector<GroupClip>& clips, const Protocol
       if (clip.requested_trajectory.defined()) c.trajectory = clip.requested_trajectory.index({Slice(), frames});
       if (clip.smpl.poses.defined())
         c.smpl = {clip.smpl.poses.index({Slice(), frames}), clip.smpl.trans.index({Slice(), frames})};
+      c.contacts = contacts.index({Slice(), frames});
       chunks.push_back(std::move(c));
     }
   }
@@ -162,15 +169,24 @@ torch::Tensor colliding_pairs(const Chunk& c, const Protocol& p) {
   return mesh_colliding_pairs_per_frame(*p.tif_mesh, c.smpl);
 }
 
-json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vector<torch::Tensor>& dancer_kinetic,
-                               const ReferenceStatistics& reference_kinetic, const Protocol& p) {
-  std::vector<double> gmc, gmc_codancers, tif_a, tif_b, tif_c, tif_d, close, fidelity_mean, fidelity_max;
+// CoDancers' GMC needs the reference's per-dancer kinetic statistics.
+json gmc_codancers_metric(const std::vector<Chunk>& chunks, const std::vector<torch::Tensor>& dancer_kinetic,
+                          const ReferenceStatistics& reference_kinetic) {
+  std::vector<double> scores;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    if (chunks[i].joints.size(0) < 2) continue;
+    scores.push_back(group_motion_correlation_codancers(dancer_kinetic[i], reference_kinetic));
+  }
+  return {{"gmc_codancers", mean_or_null(scores)}};
+}
+
+json group_interaction_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
+  std::vector<double> gmc, tif_a, tif_b, tif_c, tif_d, close, fidelity_mean, fidelity_max;
   double minimum_distance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < chunks.size(); ++i) {
     const auto& c = chunks[i];
     if (c.joints.size(0) < 2) continue;
     gmc.push_back(group_motion_correlation(motion::zup_to_yup_points(c.joints), p.group_frame_time));
-    gmc_codancers.push_back(group_motion_correlation_codancers(dancer_kinetic[i], reference_kinetic));
     const auto tif = tif_scores(colliding_pairs(c, p), c.joints.size(0));
     tif_a.push_back(tif.ordered_pairs_per_frame);
     tif_b.push_back(tif.unordered_pairs_per_frame);
@@ -188,7 +204,6 @@ json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vect
   }
   return {
       {"gmc", mean_of_clip_scores(gmc, p.drop_zero_scores)},
-      {"gmc_codancers", mean_or_null(gmc_codancers)},
       {"tif",
        {{"unordered_pairs_per_frame", mean_or_null(tif_b)},
         {"ordered_pairs_per_frame", mean_or_null(tif_a)},
@@ -205,7 +220,7 @@ json group_interaction_metrics(const std::vector<Chunk>& chunks, const std::vect
 }
 
 json physical_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
-  std::vector<torch::Tensor> pfc, left, right, frozen;
+  std::vector<torch::Tensor> pfc, left, right, planted, frozen, speeds, accelerations, off_stage;
   auto freezing = p.freezing;
   freezing.fps = p.fps;
   for (const auto& c : chunks) {
@@ -213,13 +228,40 @@ json physical_metrics(const std::vector<Chunk>& chunks, const Protocol& p) {
     const auto skating = foot_skating_ratio(c.joints);
     left.push_back(skating.left);
     right.push_back(skating.right);
+    planted.push_back(motion::planted_foot_speeds(c.joints, c.contacts, p.fps));
     frozen.push_back(freezing_rate(c.joints, freezing));
+    const FloorMotion floor = floor_motion(c.joints, p.fps, p.stage);
+    speeds.push_back(floor.speeds.flatten());
+    accelerations.push_back(floor.accelerations.flatten());
+    off_stage.push_back(floor.off_stage.flatten().to(torch::kFloat64));
   }
-  const auto mean = [](const std::vector<torch::Tensor>& v) { return torch::cat(v).mean().item<double>(); };
+  const auto all = [](const std::vector<torch::Tensor>& v) { return torch::cat(v); };
+  const auto mean = [&all](const std::vector<torch::Tensor>& v) { return all(v).mean().item<double>(); };
+  const auto quantile = [&all](const std::vector<torch::Tensor>& v, double q) {
+    return torch::quantile(all(v), q).item<double>();
+  };
   const double l = mean(left), r = mean(right);
+  const auto planted_speeds = all(planted);
   return {{"pfc", mean(pfc)},
-          {"foot_skating", {{"left", l}, {"right", r}, {"mean", 0.5 * (l + r)}}},
+          {"foot_skating",
+           {{"left", l},
+            {"right", r},
+            {"mean", 0.5 * (l + r)},
+            {"planted_speed_mps", planted_speeds.numel() > 0 ? json(planted_speeds.mean().item<double>()) : json(nullptr)}}},
+          {"floor_motion",
+           {{"speed_median_mps", quantile(speeds, 0.5)},
+            {"speed_p90_mps", quantile(speeds, 0.9)},
+            {"mean_acceleration_mps2", mean(accelerations)},
+            {"off_stage_fraction", mean(off_stage)}}},
           {"freezing_rate", mean(frozen)}};
+}
+
+// Metrics of the generated chunks alone: beats, the group's interaction, physics.
+json metrics_without_reference(const std::vector<Chunk>& generated, const Protocol& protocol) {
+  json metrics = beat_metrics(generated, protocol);
+  metrics.update(group_interaction_metrics(generated, protocol));
+  metrics.update(physical_metrics(generated, protocol));
+  return metrics;
 }
 
 }  // namespace
@@ -239,10 +281,9 @@ json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupCl
   const auto gen_kinetic = dancer_kinetic_features(gen, protocol);
   const auto ref_kinetic = dancer_kinetic_features(ref, protocol);
   json metrics = feature_metrics(gen, ref, gen_kinetic, ref_kinetic, protocol);
-  metrics.update(beat_metrics(gen, protocol));
-  metrics.update(group_interaction_metrics(
-      gen, gen_kinetic, reference_statistics(torch::cat(ref_kinetic), protocol.std_epsilon), protocol));
-  metrics.update(physical_metrics(gen, protocol));
+  metrics.update(metrics_without_reference(gen, protocol));
+  metrics.update(
+      gmc_codancers_metric(gen, gen_kinetic, reference_statistics(torch::cat(ref_kinetic), protocol.std_epsilon)));
   return {{"protocol", to_json(protocol)},
           {"counts",
            {{"generated_clips", generated.size()},
@@ -250,6 +291,15 @@ json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupCl
             {"reference_clips", reference.size()},
             {"reference_chunks", ref.size()}}},
           {"metrics", metrics}};
+}
+
+json evaluate_without_reference(const std::vector<GroupClip>& generated, const Protocol& protocol) {
+  torch::NoGradGuard no_grad;
+  const auto gen = chunks_of(generated, protocol, true);
+  if (gen.empty()) throw Error("evaluate: needs at least 1 generated clip (after chunking)");
+  return {{"protocol", to_json(protocol)},
+          {"counts", {{"generated_clips", generated.size()}, {"generated_chunks", gen.size()}}},
+          {"metrics", metrics_without_reference(gen, protocol)}};
 }
 
 }  // namespace troupe::eval

@@ -17,6 +17,7 @@ struct GroupClip {
   std::vector<double> music_beat_times;  // seconds from the clip's first frame; empty: no music
   torch::Tensor requested_trajectory;    // (C, T, 2) pelvis x-y asked for; undefined: none
   motion::SmplMotion smpl;               // poses (C, T, 24, 3), trans (C, T, 3), Z-up; for the mesh TIF
+  torch::Tensor contacts;                // (C, T, 4) 0/1 for motion::kFootJoints; undefined: from the motion
 };
 
 // How many windows (samples of the group metrics) the protocol scores in a clip of `frames`
@@ -28,5 +29,10 @@ int64_t scored_windows(int64_t frames, const Protocol& protocol, bool generated)
 // Throws troupe::Error for malformed clips or fewer than 2 generated or reference samples.
 nlohmann::json evaluate(const std::vector<GroupClip>& generated, const std::vector<GroupClip>& reference,
                         const Protocol& protocol);
+
+// The metrics that need no ground truth, for music that has none (a user's song): beat
+// alignment, PFC, foot skating, spacing, floor motion, GMC, TIF, freezing. The report has the
+// shape of evaluate()'s, without the feature metrics (FID, Div, GMR) and gmc_codancers.
+nlohmann::json evaluate_without_reference(const std::vector<GroupClip>& generated, const Protocol& protocol);
 
 }  // namespace troupe::eval

@@ -118,7 +118,9 @@ nlohmann::json to_json(const Protocol& p) {
       {"extras",
        {{"close_distance", p.close_distance},
         {"freezing_speed", p.freezing.speed},
-        {"freezing_min_frames", p.freezing.min_frames}}},
+        {"freezing_min_frames", p.freezing.min_frames},
+        {"stage_half_width", p.stage.half_width},
+        {"stage_half_depth", p.stage.half_depth}}},
   };
 }
 

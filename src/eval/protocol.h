@@ -44,8 +44,11 @@ struct Protocol {
   std::shared_ptr<const motion::SmplBody> tif_mesh;
 
   // Extras, §9.
-  double close_distance = 0.5;  // metres between pelvises on the floor
+  // Metres between pelvises on the floor: a frame is crowded when some pair is closer. Above the
+  // 0.5 m that generation keeps, so that paths pressed against that floor limit show.
+  double close_distance = 0.55;
   FreezingOptions freezing;
+  Stage stage;  // floor motion's off-stage test
 };
 
 // "gcd", "bailando" or "clean"; anything else throws troupe::Error.

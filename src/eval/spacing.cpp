@@ -75,6 +75,15 @@ RootSpacing root_spacing(const torch::Tensor& group_zup, double close_distance) 
           (closest_per_frame < close_distance).to(torch::kFloat64).mean().item<double>()};
 }
 
+FloorMotion floor_motion(const torch::Tensor& group_zup, double fps, const Stage& stage) {
+  require_group(group_zup, "floor motion");
+  if (group_zup.size(1) < 3) throw Error("floor motion: needs at least 3 frames");
+  const auto roots = root_floor_positions(group_zup);  // (C, T, 2)
+  const auto velocity = torch::diff(roots, 1, 1) * fps;
+  const auto off_stage = (roots.select(-1, 0).abs() > stage.half_width) | (roots.select(-1, 1).abs() > stage.half_depth);
+  return {row_norm(velocity), row_norm(torch::diff(velocity, 1, 1) * fps), off_stage};
+}
+
 FormationFidelity formation_fidelity(const torch::Tensor& group_zup, const torch::Tensor& requested_xy) {
   require_group(group_zup, "formation fidelity");
   const auto roots = root_floor_positions(group_zup);

@@ -23,6 +23,19 @@ struct RootSpacing {
 };
 RootSpacing root_spacing(const torch::Tensor& group_zup, double close_distance);
 
+// How the pelvises travel over the floor (x-y) in one group (C, T, 24, 3) at `fps`: every
+// dancer's frame-to-frame speeds, the magnitudes of its accelerations (second differences), and
+// whether each dancer-frame lies off the stage |x| <= half_width, |y| <= half_depth.
+struct Stage {
+  double half_width = 6, half_depth = 4;  // metres, the path planner's stage
+};
+struct FloorMotion {
+  torch::Tensor speeds;         // (C, T - 1) m/s
+  torch::Tensor accelerations;  // (C, T - 2) m/s²
+  torch::Tensor off_stage;      // (C, T) bool
+};
+FloorMotion floor_motion(const torch::Tensor& group_zup, double fps, const Stage& stage);
+
 // Formation fidelity: floor distance (metres) of each pelvis from the trajectory that was asked
 // for, requested (C, T, 2) x-y positions.
 struct FormationFidelity {

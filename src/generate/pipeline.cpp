@@ -11,6 +11,7 @@
 #include "diffusion/trajectory_diffusion.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/generate.h"
+#include "motion/foot_lock.h"
 #include "motion/representation.h"
 #include "motion/skeleton.h"
 
@@ -198,8 +199,12 @@ Dance generate_dance(const audio::Audio& song, const std::string& source, Models
   dance.trans = decoded.motion.trans.clone();
   // The condition, exactly: un-normalizing clips to the training range, the plan need not.
   dance.trans.narrow(-1, 0, 2).copy_(dance.requested);
-  dance.joints = motion::forward_kinematics_axis_angle(motion::smpl_skeleton(), dance.poses, dance.trans);
   dance.contacts = (decoded.contacts > 0.5).to(torch::kFloat32);
+  if (options.foot_lock) {
+    dance.poses = motion::lock_feet(dance.poses, dance.trans, dance.contacts).to(dance.poses.scalar_type());
+    dance.feet_locked = true;
+  }
+  dance.joints = motion::forward_kinematics_axis_angle(motion::smpl_skeleton(), dance.poses, dance.trans);
   return dance;
 }
 

@@ -9,6 +9,8 @@
 //     each window's overlap inpainted from the previous window's last frames and then
 //     cross-faded with them, so windows join without a seam; the trajectory is the clean
 //     condition, so the roots follow it exactly.
+//  3. Optionally, foot locking (motion/foot_lock.h): the feet held still wherever the model
+//     predicts a contact, by inverse kinematics on the legs; the roots are untouched.
 //
 // Every window's music is computed from its own PCM16 slice exactly as training saw it
 // (data/prepare.h window_music_features). Output frames: T = floor(30 · song seconds).
@@ -43,6 +45,8 @@ struct GenerateOptions {
   // came before, so 20 frames of a 4-s window join as smoothly as EDGE's half overlap (60
   // here) with a third fewer windows (docs/generate.md). 1 .. L-1.
   int64_t overlap_frames = 20;
+  // Plant the feet where the model predicts contact (motion/foot_lock.h), after sampling.
+  bool foot_lock = true;
   std::optional<control::FormationPlan> plan;  // stage 1 by the planner instead of the DBN
   std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
   double seed_spacing = 1.2;
@@ -58,6 +62,7 @@ struct Dance {
   torch::Tensor contacts;   // (C, T, 4) 0/1, as the model predicts them
   torch::Tensor requested;  // (C, T, 2) the trajectory the motion was conditioned on
   std::string trajectory_source;             // "plan" or "dbn"
+  bool feet_locked = false;                  // foot locking was applied to poses and joints
   std::map<std::string, double> seconds;     // wall time per stage
   int64_t frames() const { return poses.size(1); }
 };

@@ -25,10 +25,8 @@ torch::Tensor pair_distances(const torch::Tensor& trans) {
 
 // Mean horizontal speed (m/s) of foot joints while the model marks them in contact; 0 without contact.
 double foot_skate(const torch::Tensor& joints, const torch::Tensor& contacts) {
-  const auto speed = motion::foot_velocities(joints).narrow(-1, 0, 2).norm(2, -1) * kFps;  // (T, 4)
-  const auto in_contact = contacts > 0.5;
-  const auto count = in_contact.sum().item<int64_t>();
-  return count == 0 ? 0.0 : speed.masked_select(in_contact).mean().item<double>();
+  const auto speeds = motion::planted_foot_speeds(joints, contacts, kFps);
+  return speeds.numel() == 0 ? 0.0 : speeds.mean().item<double>();
 }
 
 json dancer_report(const Dance& dance, const torch::Tensor& distances, int64_t d, const ReportContext& context) {
@@ -76,6 +74,7 @@ json dance_report(const Dance& dance, const ReportContext& context) {
           {"frames", dance.frames()},
           {"fps", kFps},
           {"trajectory_source", dance.trajectory_source},
+          {"foot_lock", dance.feet_locked},
           {"timings_s", context.seconds},
           {"group", group},
           {"per_dancer", dancers}};

@@ -16,4 +16,9 @@ torch::Tensor foot_contacts(const torch::Tensor& joints) {
   return (foot_velocities(joints).norm(2, -1) < kContactSpeedThreshold).to(joints.scalar_type());
 }
 
+torch::Tensor planted_foot_speeds(const torch::Tensor& joints_zup, const torch::Tensor& contacts, double fps) {
+  const auto speed = foot_velocities(joints_zup).narrow(-1, 0, 2).norm(2, -1) * fps;  // (..., T, 4)
+  return speed.masked_select(contacts > 0.5);
+}
+
 }  // namespace troupe::motion

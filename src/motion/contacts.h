@@ -15,4 +15,9 @@ torch::Tensor foot_velocities(const torch::Tensor& joints);
 // metres. Speed at frame t is |p[t+1] - p[t]|; the last frame counts as still (official rule).
 torch::Tensor foot_contacts(const torch::Tensor& joints);
 
+// Foot skating's samples: the horizontal speeds (m/s) of the joints kFootJoints at every frame
+// `contacts` (..., T, 4) marks in contact, from Z-up joint positions (..., T, 24, 3) at `fps`,
+// speed at t from p[t+1] - p[t]. 1-D; a planted foot that holds still gives zeros.
+torch::Tensor planted_foot_speeds(const torch::Tensor& joints_zup, const torch::Tensor& contacts, double fps);
+
 }  // namespace troupe::motion

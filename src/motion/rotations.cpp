@@ -121,6 +121,10 @@ torch::Tensor quaternion_multiply(const torch::Tensor& a, const torch::Tensor& b
                       -1);
 }
 
+torch::Tensor quaternion_conjugate(const torch::Tensor& quaternion) {
+  return quaternion * torch::tensor({1.0, -1.0, -1.0, -1.0}, quaternion.options());
+}
+
 torch::Tensor quaternion_slerp(const torch::Tensor& from, const torch::Tensor& to, const torch::Tensor& t) {
   auto dot = (from * to).sum(-1, true);
   const auto target = torch::where(dot < 0, -to, to);  // take the short way round

@@ -22,6 +22,8 @@ torch::Tensor matrix_to_rot6d(const torch::Tensor& matrix);
 torch::Tensor rot6d_to_matrix(const torch::Tensor& rot6d);
 
 torch::Tensor quaternion_multiply(const torch::Tensor& a, const torch::Tensor& b);
+// (w, -x, -y, -z): the inverse of a unit quaternion.
+torch::Tensor quaternion_conjugate(const torch::Tensor& quaternion);
 // Shortest-path spherical interpolation; t broadcasts against the quaternions' leading dims.
 torch::Tensor quaternion_slerp(const torch::Tensor& from, const torch::Tensor& to, const torch::Tensor& t);
 

@@ -34,23 +34,44 @@ const Skeleton& smpl_skeleton() {
   return skeleton;
 }
 
-torch::Tensor forward_kinematics(const Skeleton& skeleton, const torch::Tensor& local_rotations,
+namespace {
+
+// Each joint's world position and rotation, in joint order.
+struct JointTransforms {
+  std::vector<torch::Tensor> positions, rotations;
+};
+
+JointTransforms joint_transforms(const Skeleton& skeleton, const torch::Tensor& local_rotations,
                                  const torch::Tensor& root_positions) {
   const int64_t J = skeleton.num_joints();
   TORCH_CHECK(local_rotations.dim() >= 3 && local_rotations.size(-3) == J && local_rotations.size(-1) == 3 &&
                   local_rotations.size(-2) == 3,
               "forward_kinematics: expected local rotations (..., ", J, ", 3, 3), got ", local_rotations.sizes());
   const auto offsets = skeleton.offsets.to(local_rotations.options());
-  std::vector<torch::Tensor> world_rotations(J), positions(J);
-  world_rotations[0] = local_rotations.select(-3, 0);
-  positions[0] = root_positions;
+  JointTransforms t{std::vector<torch::Tensor>(J), std::vector<torch::Tensor>(J)};
+  t.rotations[0] = local_rotations.select(-3, 0);
+  t.positions[0] = root_positions;
   for (int64_t j = 1; j < J; ++j) {
     const int p = skeleton.parents[j];
-    const auto& parent_rotation = world_rotations[p];
-    positions[j] = torch::matmul(parent_rotation, offsets[j].unsqueeze(-1)).squeeze(-1) + positions[p];
-    world_rotations[j] = torch::matmul(parent_rotation, local_rotations.select(-3, j));
+    const auto& parent_rotation = t.rotations[p];
+    t.positions[j] = torch::matmul(parent_rotation, offsets[j].unsqueeze(-1)).squeeze(-1) + t.positions[p];
+    t.rotations[j] = torch::matmul(parent_rotation, local_rotations.select(-3, j));
   }
-  return torch::stack(positions, -2);
+  return t;
+}
+
+}  // namespace
+
+WorldTransforms world_transforms(const Skeleton& skeleton, const torch::Tensor& local_rotations,
+                                 const torch::Tensor& root_positions) {
+  const JointTransforms t = joint_transforms(skeleton, local_rotations, root_positions);
+  return {torch::stack(t.positions, -2), torch::stack(t.rotations, -3)};
+}
+
+// Positions only: training's FK losses need no stacked rotations.
+torch::Tensor forward_kinematics(const Skeleton& skeleton, const torch::Tensor& local_rotations,
+                                 const torch::Tensor& root_positions) {
+  return torch::stack(joint_transforms(skeleton, local_rotations, root_positions).positions, -2);
 }
 
 torch::Tensor forward_kinematics_axis_angle(const Skeleton& skeleton, const torch::Tensor& axis_angle,

@@ -23,8 +23,17 @@ constexpr int64_t kSmplJoints = 24;
 // The feet joints whose contacts the 151-d vector carries: L-ankle, R-ankle, L-foot, R-foot.
 constexpr int64_t kFootJoints[4] = {7, 8, 10, 11};
 
-// Joint positions (..., J, 3) from local rotation matrices (..., J, 3, 3) and root positions
-// (..., 3). Joint j sits at world_rot(parent) * offset_j + position(parent).
+// Every joint's world position (..., J, 3) and world rotation (..., J, 3, 3) from local rotation
+// matrices (..., J, 3, 3) and root positions (..., 3): world_rot(j) = world_rot(parent) * local_j,
+// and joint j sits at world_rot(parent) * offset_j + position(parent).
+struct WorldTransforms {
+  torch::Tensor positions;
+  torch::Tensor rotations;
+};
+WorldTransforms world_transforms(const Skeleton& skeleton, const torch::Tensor& local_rotations,
+                                 const torch::Tensor& root_positions);
+
+// Joint positions (..., J, 3) alone: world_transforms(...).positions.
 torch::Tensor forward_kinematics(const Skeleton& skeleton, const torch::Tensor& local_rotations,
                                  const torch::Tensor& root_positions);
 // The same from axis-angle (..., J, 3) or 6D (..., J, 6) local rotations.

@@ -149,8 +149,25 @@ TEST_F(EvalCli, TablesShowOneRowPerDancerCountAndTheConstants) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* part : {"protocol clean:", "FID_k", "GMR", "TIF", "form_mean", "\nall ", "\n2 dancers ",
                            "\n3 dancers ", "protocol constants:", "  clips.chunk_frames = 150\n",
-                           "  extras.close_distance = 0.5\n"})
+                           "  extras.close_distance = 0.55\n"})
     EXPECT_TRUE(contains(r.output, part)) << part << "\n" << r.output;
+}
+
+TEST_F(EvalCli, WithoutAReferenceScoresWhatNeedsNoGroundTruth) {
+  const auto exact = outputs_of_dataset("exact_alone", 0.0);
+  const auto r = run_troupe("--threads 1 eval --generated " + exact + " --music " + dataset() + "/musics");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* part : {"MMC", "PFC", "skate_mps", "speed_med", "accel", "off_stage", "\nall ", "\n2 dancers "})
+    EXPECT_TRUE(contains(r.output, part)) << part << "\n" << r.output;
+  EXPECT_FALSE(contains(r.output, "FID_k")) << r.output;
+  EXPECT_FALSE(contains(r.output, "reference:")) << r.output;
+  const auto alone = eval_json("--generated " + exact + " --music " + dataset() + "/musics");
+  const auto with_reference = eval_json("--generated " + exact + " --music " + dataset() + "/musics --reference " +
+                                        dataset() + " --reference-split all");
+  ASSERT_FALSE(alone.is_null());
+  EXPECT_FALSE(alone.contains("reference"));
+  EXPECT_EQ(alone["all"]["metrics"]["pfc"], with_reference["all"]["metrics"]["pfc"]);
+  EXPECT_EQ(alone["all"]["metrics"]["floor_motion"], with_reference["all"]["metrics"]["floor_motion"]);
 }
 
 TEST_F(EvalCli, OutIsTheJsonReport) {

@@ -71,7 +71,7 @@ TEST(Evaluate, GeneratedEqualToReferenceScoresZeroDistance) {
 
 TEST(Evaluate, CleanProtocolCutsWindowsAndBadInputIsRejected) {
   auto longer = clips(2, 40);
-  for (auto& c : longer) c = {torch::cat({c.joints, c.joints}, 1), c.music_beat_times, {}, {}};  // 320 frames
+  for (auto& c : longer) c = {torch::cat({c.joints, c.joints}, 1), c.music_beat_times, {}, {}, {}};  // 320 frames
   const auto report = evaluate(longer, longer, protocol_named("clean"));
   EXPECT_EQ(report["counts"]["generated_chunks"], 4);  // 2 windows of 150 per clip
   EXPECT_TRUE(report["metrics"]["formation_fidelity"]["mean_distance"].is_null());
@@ -79,6 +79,40 @@ TEST(Evaluate, CleanProtocolCutsWindowsAndBadInputIsRejected) {
   auto broken = clips(2, 50);
   broken[1].joints = broken[1].joints.slice(2, 0, 22);
   EXPECT_THROW(evaluate(broken, longer, protocol_named("gcd")), Error);
+}
+
+TEST(Evaluate, WithoutReferenceReportsWhatNeedsNoGroundTruth) {
+  const auto generated = clips(3, 70);
+  const auto m = evaluate_without_reference(generated, protocol_named("clean"))["metrics"];
+  for (const char* key : {"kinetic", "geometric", "gmr", "gmc_codancers"}) EXPECT_FALSE(m.contains(key)) << key;
+  for (const char* key : {"mmc", "beat_align_bailando", "gmc", "pfc", "freezing_rate"})
+    EXPECT_TRUE(m[key].is_number()) << key;
+  // The same figures as with a reference.
+  const auto with_reference = evaluate(generated, clips(3, 80), protocol_named("clean"))["metrics"];
+  for (const char* key : {"pfc", "gmc", "floor_motion", "root_spacing", "foot_skating"}) EXPECT_EQ(m[key], with_reference[key]) << key;
+  EXPECT_THROW(evaluate_without_reference({}, protocol_named("clean")), Error);
+}
+
+TEST(Evaluate, PlantedFootSpeedIsTheFeetsSpeedWhereTheClipMarksContact) {
+  // Standing bodies gliding along x at 0.6 m/s (0.02 m/frame), every foot marked in contact on
+  // the first 100 frames only: the planted speed is the glide's, whatever the other frames do.
+  auto set = clips(2, 90);
+  for (auto& c : set) {
+    auto roots = torch::zeros({3, 160, 3}, torch::kFloat64);
+    roots.select(2, 0) = 0.02 * torch::arange(160, torch::kFloat64) + torch::arange(3, torch::kFloat64).unsqueeze(1) * 2;
+    roots.select(2, 2).fill_(0.95);
+    c.joints = testing::body_zup(testing::arms_down_pose(160).expand({3, 160, 24, 3}), roots);
+    c.contacts = torch::zeros({3, 160, 4}, torch::kFloat64);
+    c.contacts.slice(1, 0, 100).fill_(1.0);
+    c.smpl = {};
+  }
+  const auto m = evaluate_without_reference(set, protocol_named("clean"))["metrics"];
+  EXPECT_NEAR(m["foot_skating"]["planted_speed_mps"].get<double>(), 0.6, 1e-9);
+  EXPECT_NEAR(m["floor_motion"]["speed_median_mps"].get<double>(), 0.6, 1e-9);
+  // Without contacts in the clip they come from the motion: 0.6 m/s is above the 0.3 m/s
+  // contact threshold, so no frame counts and there is nothing to score.
+  for (auto& c : set) c.contacts = torch::Tensor();
+  EXPECT_TRUE(evaluate_without_reference(set, protocol_named("clean"))["metrics"]["foot_skating"]["planted_speed_mps"].is_null());
 }
 
 TEST(Evaluate, ScoredWindowsCountTheChunksEvaluateScores) {
@@ -92,7 +126,7 @@ TEST(Evaluate, ScoredWindowsCountTheChunksEvaluateScores) {
   EXPECT_EQ(scored_windows(5000, bailando, false), 1);
   auto longer = clips(2, 60);
   const auto& j = longer[0].joints;
-  longer[0] = {torch::cat({j, j, j}, 1), longer[0].music_beat_times, {}, {}};  // 480 frames
+  longer[0] = {torch::cat({j, j, j}, 1), longer[0].music_beat_times, {}, {}, {}};  // 480 frames
   const auto report = evaluate(longer, longer, clean);
   EXPECT_EQ(scored_windows(480, clean, true), 3);  // starts 0, 150, 300
   EXPECT_EQ(report["counts"]["generated_chunks"].get<int64_t>(), 3 + scored_windows(160, clean, true));

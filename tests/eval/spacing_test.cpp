@@ -55,6 +55,26 @@ TEST(RootSpacing, FindsTheClosestPairAndCloseFrames) {
   EXPECT_THROW(root_spacing(group.slice(0, 0, 1), 0.5), Error);
 }
 
+TEST(FloorMotion, MeasuresSpeedAccelerationAndTheStage) {
+  // Dancer A walks along x at 1.5 m/s (0.05 m/frame at 30 fps) from x = 5.5 m, leaving the
+  // 6 m half-width stage after 10 frames; B speeds up by 0.3 m/s every frame along y (9 m/s²).
+  auto roots = torch::zeros({2, 20, 3}, torch::kFloat64);
+  roots[0].select(1, 0) = 5.5 + 0.05 * torch::arange(20, torch::kFloat64);
+  const auto t = torch::arange(20, torch::kFloat64);
+  roots[1].select(1, 1) = 0.005 * t * (t + 1);  // steps 0.01, 0.02, ...: 0.3 m/s more each frame
+  const auto group = testing::body_zup(testing::arms_down_pose(20).expand({2, 20, 24, 3}), roots);
+  const FloorMotion m = floor_motion(group, 30.0, Stage{});
+  ASSERT_EQ(m.speeds.sizes(), (std::vector<int64_t>{2, 19}));
+  EXPECT_NEAR((m.speeds[0] - 1.5).abs().max().item<double>(), 0.0, 1e-9);
+  EXPECT_NEAR((m.speeds[1] - 0.3 * (t.slice(0, 1) )).abs().max().item<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(m.accelerations[0].abs().max().item<double>(), 0.0, 1e-6);
+  EXPECT_NEAR((m.accelerations[1] - 9.0).abs().max().item<double>(), 0.0, 1e-6);
+  // x > 6 from frame 11 (x = 6.05) on: 9 of A's 20 frames; B stays on stage.
+  EXPECT_EQ(m.off_stage[0].sum().item<int64_t>(), 9);
+  EXPECT_EQ(m.off_stage[1].sum().item<int64_t>(), 0);
+  EXPECT_THROW(floor_motion(group.slice(1, 0, 2), 30.0, Stage{}), Error);
+}
+
 TEST(FormationFidelity, MeasuresFloorDistanceToTheRequest) {
   auto roots = torch::zeros({2, 5, 3}, torch::kFloat64);
   roots.select(2, 2).fill_(0.95);  // height does not count

@@ -13,6 +13,7 @@
 #include "export/motion_file.h"
 #include "generate/output.h"
 #include "generate/report.h"
+#include "motion/contacts.h"
 #include "synth/music.h"
 
 namespace troupe::generate {
@@ -104,6 +105,29 @@ TEST(Generate, WindowsJoinWithoutAJumpLargerThanAnyInsideAWindow) {
   at_seam[300 - window + overlap - 1] = true;  // the last window ends with the song
   const double inside = step.masked_select(~at_seam).max().item<double>();
   EXPECT_LE(step.masked_select(at_seam).max().item<double>(), inside);
+}
+
+TEST(Generate, FootLockingSlowsThePlantedFeetAndChangesOnlyTheLegs) {
+  GenerateOptions raw_options = planned(3, 1);
+  raw_options.foot_lock = false;
+  const Dance raw = generate_dance(song().audio, "test song", models(), raw_options);
+  const Dance& locked = planned_dance();
+  EXPECT_TRUE(locked.feet_locked);
+  EXPECT_FALSE(raw.feet_locked);
+  EXPECT_TRUE(torch::equal(raw.trans, locked.trans));
+  EXPECT_TRUE(torch::equal(raw.contacts, locked.contacts));
+  const auto leg_joints = torch::tensor({1, 2, 4, 5, 7, 8});
+  auto others = torch::ones({24}, torch::kBool);
+  others.index_put_({leg_joints}, false);
+  EXPECT_TRUE(torch::equal(raw.poses.index({torch::indexing::Slice(), torch::indexing::Slice(), others}),
+                           locked.poses.index({torch::indexing::Slice(), torch::indexing::Slice(), others})));
+  EXPECT_FALSE(torch::equal(raw.poses, locked.poses));
+  const auto skate = [](const Dance& d) {
+    return motion::planted_foot_speeds(d.joints, d.contacts, kFps).mean().item<double>();
+  };
+  EXPECT_LT(skate(locked), 0.8 * skate(raw));
+  EXPECT_EQ(dance_report(raw, ReportContext{})["foot_lock"], false);
+  EXPECT_EQ(dance_report(locked, ReportContext{})["foot_lock"], true);
 }
 
 TEST(Generate, TheSameSeedGivesTheSameDanceAndAnotherSeedAnother) {

@@ -84,6 +84,11 @@ TEST(Rotations, QuaternionProductComposesRotations) {
   expect_close(composed, torch::matmul(axis_angle_to_matrix(a), axis_angle_to_matrix(b)), 1e-12);
 }
 
+TEST(Rotations, ConjugateIsTheInverseRotation) {
+  const auto q = axis_angle_to_quaternion(random_axis_angles(16, M_PI, 4));
+  expect_close(quaternion_to_matrix(quaternion_conjugate(q)), quaternion_to_matrix(q).transpose(-1, -2), 1e-12);
+}
+
 TEST(Rotations, Rot6dOfAnyInputIsOrthonormal) {
   torch::manual_seed(8);
   const auto R = rot6d_to_matrix(torch::randn({100, 6}, torch::kFloat64));

@@ -51,6 +51,21 @@ TEST(Skeleton, TwoJointChainMatchesHandComputation) {
                1e-12);
 }
 
+TEST(Skeleton, WorldTransformsChainEveryLocalRotationFromTheRoot) {
+  torch::manual_seed(3);
+  const auto& s = smpl_skeleton();
+  const auto local = axis_angle_to_matrix(torch::randn({4, 24, 3}, torch::kFloat64));
+  const auto root = torch::randn({4, 3}, torch::kFloat64);
+  const WorldTransforms world = world_transforms(s, local, root);
+  expect_close(world.positions, forward_kinematics(s, local, root), 1e-12, "positions");
+  // Independent truth: the product of the local rotations along the path from the root.
+  for (const int j : {0, 7, 11, 15, 23}) {
+    auto expected = torch::eye(3, torch::kFloat64).expand({4, 3, 3});
+    for (int k = j; k >= 0; k = s.parents[k]) expected = torch::matmul(local.select(-3, k), expected);
+    expect_close(world.rotations.select(-3, j), expected, 1e-12, "joint " + std::to_string(j));
+  }
+}
+
 TEST(Skeleton, ForwardKinematicsIsBatched) {
   torch::manual_seed(1);
   const auto poses = torch::randn({2, 5, 24, 3}, torch::kFloat64) * 0.5;

@@ -1,6 +1,7 @@
-// `troupe eval --generated DIR --reference DIR|CACHE [--protocol clean|gcd|bailando] [--music DIR]
+// `troupe eval --generated DIR [--reference DIR|CACHE] [--protocol clean|gcd|bailando] [--music DIR]
 // [--out report.json] [--json]`: the paper's metrics for generated group dance against ground
-// truth, overall and per dancer count, under a named protocol (docs/metrics.md).
+// truth, overall and per dancer count, under a named protocol (docs/metrics.md). Without a
+// reference (a user's song has no ground truth), the metrics that need none.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -28,12 +29,21 @@ const std::vector<Column> kPaperColumns = {
     {"FID_k", "/kinetic/fid"}, {"FID_g", "/geometric/fid"}, {"Div_k", "/kinetic/div"},
     {"Div_g", "/geometric/div"}, {"MMC", "/mmc"},           {"PFC", "/pfc"},
     {"GMR", "/gmr/fid"},        {"GMC", "/gmc"},           {"TIF", "/tif/unordered_pairs_per_frame"}};
-const std::vector<Column> kExtraColumns = {{"skate", "/foot_skating/mean"},
+const std::vector<Column> kExtraColumns = {{"BAS", "/beat_align_bailando"},
+                                           {"skate", "/foot_skating/mean"},
+                                           {"skate_mps", "/foot_skating/planted_speed_mps"},
                                            {"min_dist", "/root_spacing/minimum_distance"},
                                            {"close", "/root_spacing/close_frame_fraction"},
                                            {"form_mean", "/formation_fidelity/mean_distance"},
                                            {"form_max", "/formation_fidelity/max_distance"},
                                            {"freeze", "/freezing_rate"}};
+// Floor paths, and without ground truth the metrics that need none.
+const std::vector<Column> kFloorColumns = {{"speed_med", "/floor_motion/speed_median_mps"},
+                                           {"speed_p90", "/floor_motion/speed_p90_mps"},
+                                           {"accel", "/floor_motion/mean_acceleration_mps2"},
+                                           {"off_stage", "/floor_motion/off_stage_fraction"}};
+const std::vector<Column> kReferenceFreeColumns = {{"MMC", "/mmc"}, {"PFC", "/pfc"}, {"GMC", "/gmc"},
+                                                   {"TIF", "/tif/unordered_pairs_per_frame"}};
 constexpr int kLabelWidth = 14, kCellWidth = 10;
 
 // A metric with nothing to score (no music, no requested trajectory, one dancer) shows '-'.
@@ -58,7 +68,7 @@ void print_row(const std::string& label, const nlohmann::json& group, const std:
   std::cout << std::setw(kCellWidth) << group["counts"]["generated_chunks"].get<int64_t>() << "\n";
 }
 
-bool scored_against_whole_reference(const nlohmann::json& group) { return group["reference_dancers"] == "all"; }
+bool scored_against_whole_reference(const nlohmann::json& group) { return group.value("reference_dancers", "") == "all"; }
 
 // One row for all clips, then one per dancer count; '*' marks a count scored against the whole
 // reference because the reference had too few clips of it.
@@ -94,11 +104,14 @@ void print_report(const nlohmann::json& report) {
   std::cout << "protocol " << protocol["name"].get<std::string>() << ": " << protocol["summary"].get<std::string>()
             << "\n";
   print_input("generated", report["generated"]);
-  print_input("reference", report["reference"]);
+  const bool with_reference = report.contains("reference");
+  if (with_reference) print_input("reference", report["reference"]);
   std::cout << "\n";
-  print_table(report, kPaperColumns);
+  print_table(report, with_reference ? kPaperColumns : kReferenceFreeColumns);
   std::cout << "\n";
   print_table(report, kExtraColumns);
+  std::cout << "\n";
+  print_table(report, kFloorColumns);
   for (const auto& [dancers, why] : report["skipped_dancer_counts"].items())
     std::cout << dancers << " dancers: not scored, " << why.get<std::string>() << "\n";
   const auto& groups = report["by_dancers"];
@@ -120,7 +133,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions&) {
   cmd->add_option("--generated", opt->generated,
                   "A generate output folder, a folder of them, or a dataset (AIOZ-GDance layout)")
       ->required();
-  cmd->add_option("--reference", opt->reference, "Ground truth: a dataset or a prepared cache")->required();
+  cmd->add_option("--reference", opt->reference,
+                  "Ground truth: a dataset or a prepared cache (without it: only the metrics that need none)");
   cmd->add_option("--protocol", opt->protocol, "clean, gcd or bailando (docs/metrics.md)")->capture_default_str();
   cmd->add_option("--music", opt->music, "Folder of <clip name>.wav for the generated motion (default: its own)");
   cmd->add_option("--generated-split", opt->generated_split,
@@ -137,9 +151,11 @@ void add_eval_command(CLI::App& app, const GlobalOptions&) {
     const auto split = [&](const std::string& chosen) { return chosen.empty() ? protocol.reference_split : chosen; };
     const eval::ClipLoadOptions generated{split(opt->generated_split), opt->music, true, protocol.fps};
     const eval::ClipLoadOptions reference{split(opt->reference_split), "", false, protocol.fps};  // no beats needed
-    spdlog::info("reading {} and {}", opt->generated, opt->reference);
+    spdlog::info("reading {}{}", opt->generated, opt->reference.empty() ? "" : " and " + opt->reference);
     const eval::ClipSet generated_clips = eval::load_clips(opt->generated, generated);  // its errors first
-    const auto report = eval::evaluate_clip_sets(generated_clips, eval::load_clips(opt->reference, reference), protocol);
+    const auto report = opt->reference.empty()
+                            ? eval::evaluate_clip_set_alone(generated_clips, protocol)
+                            : eval::evaluate_clip_sets(generated_clips, eval::load_clips(opt->reference, reference), protocol);
     if (!opt->out.empty()) write_file_atomically(opt->out, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
     if (opt->json) {
       std::cout << report.dump(2) << "\n";

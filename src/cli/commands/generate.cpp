@@ -119,6 +119,8 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
                   "Closest allowed root distance (m): the DBN's trajectories keep it, the report checks it")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("--foot-lock,!--no-foot-lock", opt->generate.foot_lock,
+                "Hold each foot still while the model predicts it on the floor (default: on)");
   cmd->add_flag("--json", opt->json, "Print report.json instead of a summary");
 }
 
