@@ -180,6 +180,29 @@ TEST(Generate, NavigatorTrajectoriesKeepToTheFloorLimits) {
   EXPECT_GE(apart.min().item<double>(), options.floor_limits.min_distance - float32_slack);
 }
 
+// While rolling out, the DBN keeps pairs rollout_margin beyond the minimum, so that after
+// smoothing few frames are pressed against the minimum by the last pass.
+TEST(Generate, TheRollOutMarginKeepsPairsOffTheMinimumDistance) {
+  // Music unlike Troupe-Synth's (white noise) draws the bundled DBN's dancers together, as real
+  // songs do.
+  torch::manual_seed(4);
+  const auto noise = (torch::rand({22050 * 10}) * 0.6 - 0.3).contiguous();
+  const audio::Audio song{std::vector<float>(noise.data_ptr<float>(), noise.data_ptr<float>() + noise.numel()), 22050};
+  const auto pressed_fraction = [&song](double margin) {
+    GenerateOptions options;
+    options.dancers = 6;
+    options.floor_limits.rollout_margin = margin;
+    const auto floor = floor_trajectories(song, "noise", models(), options);  // (6, 300, 2)
+    const auto apart = (floor.unsqueeze(1) - floor.unsqueeze(0)).norm(2, -1) + torch::eye(6, floor.options()).unsqueeze(-1) * 1e3;
+    const auto closest = std::get<0>(apart.flatten(0, 1).min(0));  // (300,)
+    return (closest < options.floor_limits.min_distance + 0.02).to(torch::kFloat64).mean().item<double>();
+  };
+  const double without = pressed_fraction(0.0), with = pressed_fraction(dbn::FloorLimits{}.rollout_margin);
+  std::printf("frames with a pair within 2 cm of the minimum: %.3f without the margin, %.3f with\n", without, with);
+  EXPECT_GT(without, 0.2);
+  EXPECT_LT(with, 0.5 * without);
+}
+
 using testing::error_of;
 
 TEST(Generate, RequestsTheModelCannotServeAreRefused) {

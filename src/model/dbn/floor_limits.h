@@ -16,6 +16,10 @@ struct FloorLimits {
   double fps = 30.0;
   double max_speed = 2.5;     // m/s
   double min_distance = 0.5;  // m between any two roots
+  // Added to min_distance while the DBN rolls out, before its paths are smoothed: smoothing
+  // then seldom brings a pair back under min_distance, and the last pass, which would push
+  // such pairs apart frame by frame (a jitter), has little left to do.
+  double rollout_margin = 0.15;  // m
 };
 
 // Paths (B, C, T, 2) in metres; the first `fixed` frames are kept as they are and every later

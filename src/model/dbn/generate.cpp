@@ -104,9 +104,13 @@ torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tens
   if (normalizer == nullptr) return smooth_trajectories(roll_out(model, seed, music, frames), model->config());
   const motion::Normalizer xy = floor_normalizer(*normalizer);
   ChunkCorrection within_limits;
+  FloorLimits rollout_limits;
   if (limits != nullptr) {
+    rollout_limits = *limits;
+    rollout_limits.min_distance += limits->rollout_margin;
     within_limits = [&](const torch::Tensor& before, const torch::Tensor& chunk) {
-      const auto metres = keep_within_limits(xy.unnormalize_unclipped(torch::cat({before, chunk}, 2)), before.size(2), *limits);
+      const auto metres =
+          keep_within_limits(xy.unnormalize_unclipped(torch::cat({before, chunk}, 2)), before.size(2), rollout_limits);
       return xy.normalize_unclipped(metres.narrow(2, before.size(2), chunk.size(2)));
     };
   }
