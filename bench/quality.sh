@@ -3,16 +3,17 @@
 # real music (docs/quality.md).
 #
 #  1. Troupe-Synth songs that no training used (seeds from 9000 up; the bundled model's data is
-#     seed 1), dancer counts 2..6 in turn, and a 40-song Troupe-Synth reference.
+#     seed 1), dancer counts 2..6 in turn, and a Troupe-Synth reference.
 #  2. Every held-out song danced by the model with its ground truth's dancer count, three ways:
 #     the DBN's paths as `generate` writes them by default (dbn), the same without foot locking
 #     (dbn-raw: the model alone), and a formation plan's paths (plan).
+#     A 100-song Troupe-Synth reference (20 per dancer count) scores each count against its own.
 #  3. `troupe eval` of the ground truth and of each way against the reference, all dancer counts
 #     and per count, and the generation wall time.
 #  4. Real, full-length songs (Debian's wesnoth-1.16-music, installed when missing) danced by
 #     REAL_DANCERS dancers on the DBN's paths, scored by the metrics that need no ground truth.
 #
-# Environment: MODEL (model directory; default the bundled one), SEED (9001), SONGS (15),
+# Environment: MODEL (model directory; default the bundled one), SEED (9001), SONGS (15), REFERENCE_SONGS (100),
 # SONG_SECONDS (24), REAL ("frantic traveling_minstrels battle"; empty skips), REAL_DANCERS (5),
 # THREADS (all cores), GENERATE_OPTIONS (extra `generate` options, e.g. "--steps 50"),
 # WORK (/tmp/troupe-quality, removed first), BIN (build/troupe).
@@ -21,6 +22,7 @@ cd "$(dirname "$0")/.."
 BIN=${BIN:-build/troupe}
 SEED=${SEED:-9001}
 SONGS=${SONGS:-15}
+REFERENCE_SONGS=${REFERENCE_SONGS:-100}
 SONG_SECONDS=${SONG_SECONDS:-24}
 REAL=${REAL-"frantic traveling_minstrels battle"}
 REAL_DANCERS=${REAL_DANCERS:-5}
@@ -33,7 +35,7 @@ model_options=(${MODEL:+--model "$MODEL"} ${GENERATE_OPTIONS:-})
 
 rm -rf "$WORK" && mkdir -p "$WORK"
 troupe synth --out "$WORK/heldout" --sequences "$SONGS" --seconds "$SONG_SECONDS" --dancers 2,3,4,5,6 --seed "$SEED"
-troupe synth --out "$WORK/reference" --sequences 40 --seconds "$SONG_SECONDS" --dancers 2,3,4,5,6 --seed $((SEED + 1))
+troupe synth --out "$WORK/reference" --sequences "$REFERENCE_SONGS" --seconds "$SONG_SECONDS" --dancers 2,3,4,5,6 --seed $((SEED + 1))
 
 # A plan that any dancer count can follow: a line, a V, a circle, on the song's bars.
 cat > "$WORK/plan.json" <<'EOF'
@@ -61,10 +63,12 @@ dance_heldout dbn
 dance_heldout dbn-raw --no-foot-lock
 dance_heldout plan --formation "$WORK/plan.json"
 
+without_constants() { sed '/^protocol constants:/,$d'; }  # `troupe eval --json` has them all
 score() {
   echo
   echo "=== $1 ==="
-  "$BIN" --quiet eval --generated "$2" --reference "$WORK/reference" --generated-split all --reference-split all
+  "$BIN" --quiet eval --generated "$2" --reference "$WORK/reference" --generated-split all --reference-split all |
+    without_constants
 }
 score "ground truth (held-out Troupe-Synth, seed $SEED)" "$WORK/heldout"
 for way in dbn dbn-raw plan; do score "model ${MODEL:-(bundled)}, $way" "$WORK/$way"; done
@@ -85,4 +89,4 @@ done
 echo
 echo "=== real songs ($REAL), $REAL_DANCERS dancers, the DBN's paths, no ground truth ==="
 echo "$(awk "BEGIN {printf \"%.1f\", $(date +%s.%N) - $start}") s to dance them"
-"$BIN" --quiet eval --generated "$WORK/real"
+"$BIN" --quiet eval --generated "$WORK/real" | without_constants
