@@ -14,6 +14,7 @@ packages=(
   libfcl-dev
   python3 python3-numpy python3-scipy
   libpng-dev chromium
+  blender
 )
 # The viewer bundles three.js with npm at build time. A Node.js from elsewhere (e.g. NodeSource,
 # whose nodejs package carries npm and conflicts with Debian's) is fine.

@@ -8,6 +8,7 @@
 #include "audio/decode.h"
 #include "audio/wav_write.h"
 #include "core/error.h"
+#include "export/blender.h"
 #include "export/glb.h"
 #include "export/smpl_files.h"
 #include "export/trajectories.h"
@@ -19,8 +20,11 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::pair<std::string, Format>> kFormats = {
-    {"glb", Format::kGlb},      {"bvh", Format::kBvh}, {"smpl-pkl", Format::kSmplPkl}, {"amass-npz", Format::kAmassNpz},
-    {"npz", Format::kGroupNpz}, {"csv", Format::kCsv}};
+    {"glb", Format::kGlb},           {"bvh", Format::kBvh},      {"smpl-pkl", Format::kSmplPkl},
+    {"amass-npz", Format::kAmassNpz}, {"smplx-npz", Format::kSmplxNpz}, {"npz", Format::kGroupNpz},
+    {"csv", Format::kCsv},           {"blend", Format::kBlend},  {"fbx", Format::kFbx}};
+
+constexpr char kBlenderWorkDir[] = ".blender";  // inside the staging folder, removed with it
 
 std::string lowercase(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -67,6 +71,8 @@ std::vector<std::string> write_format(Format format, const GroupMotion& motion, 
       return per_dancer(".pkl", [&](const std::string& path, int64_t c) { write_aistpp_pkl(path, motion, c); });
     case Format::kAmassNpz:
       return per_dancer("_amass.npz", [&](const std::string& path, int64_t c) { write_amass_npz(path, motion, c); });
+    case Format::kSmplxNpz:
+      return per_dancer("_smplx.npz", [&](const std::string& path, int64_t c) { write_smplx_npz(path, motion, c); });
     case Format::kGroupNpz:
       write_group_motion((dir / (name + ".npz")).string(), motion);
       return {name + ".npz"};
@@ -74,8 +80,38 @@ std::vector<std::string> write_format(Format format, const GroupMotion& motion, 
       write_trajectories_csv((dir / (name + "_trajectories.csv")).string(), motion.smpl.trans, motion.fps);
       write_trajectories_json((dir / (name + "_trajectories.json")).string(), motion.smpl.trans, motion.fps);
       return {name + "_trajectories.csv", name + "_trajectories.json"};
+    case Format::kBlend:
+    case Format::kFbx:
+      break;  // write_blender_formats: one Blender run for both
   }
   return {};
+}
+
+// The .blend and the FBX that `formats` asks for, from one Blender run; returns their names.
+std::vector<std::string> write_blender_formats(const std::vector<Format>& formats, const GroupMotion& motion,
+                                               const fs::path& dir, const ExportOptions& options) {
+  const auto wanted = [&](Format format) { return std::find(formats.begin(), formats.end(), format) != formats.end(); };
+  BlenderFiles files;
+  files.names = options.bvh.names;
+  std::vector<std::string> names;
+  if (wanted(Format::kBlend)) {
+    names.push_back(options.name + ".blend");
+    files.blend = (dir / names.back()).string();
+  }
+  if (wanted(Format::kFbx)) {
+    names.push_back(options.name + ".fbx");
+    files.fbx = (dir / names.back()).string();
+  }
+  if (names.empty()) return {};
+  const fs::path work = dir / kBlenderWorkDir;
+  fs::create_directories(work);
+  if (!options.audio_path.empty() && !files.blend.empty()) {
+    files.audio_wav = (work / "music.wav").string();
+    write_sidecar_audio(options.audio_path, motion, files.audio_wav);
+  }
+  write_with_blender(motion, files, work.string());
+  fs::remove_all(work);
+  return names;
 }
 
 // The folder itself, whether or not the user typed a trailing slash.
@@ -86,14 +122,21 @@ fs::path folder_path(const std::string& dir) {
 
 }  // namespace
 
+bool needs_blender(Format format) { return format == Format::kBlend || format == Format::kFbx; }
+
 std::vector<Format> formats_named(const std::string& name) {
   if (name == "all") {
+    const bool with_blender = blender_available();
     std::vector<Format> all;
-    for (const auto& entry : kFormats) all.push_back(entry.second);
+    for (const auto& entry : kFormats)
+      if (with_blender || !needs_blender(entry.second)) all.push_back(entry.second);
     return all;
   }
-  for (const auto& entry : kFormats)
-    if (entry.first == name) return {entry.second};
+  for (const auto& entry : kFormats) {
+    if (entry.first != name) continue;
+    if (needs_blender(entry.second) && !blender_available()) throw Error("--to " + name + ": " + blender_missing_problem());
+    return {entry.second};
+  }
   std::string known;
   for (const std::string& n : format_names()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown export format '" + name + "' (expected one of " + known + ")");
@@ -120,6 +163,8 @@ std::vector<std::string> export_motion(const GroupMotion& motion, const std::str
     std::vector<std::string> names;
     for (Format format : options.formats)
       for (std::string& file : write_format(format, motion, staging, options)) names.push_back(std::move(file));
+    for (std::string& file : write_blender_formats(options.formats, motion, staging, options))
+      names.push_back(std::move(file));
     fs::create_directories(out);
     for (const std::string& file : names) {
       fs::rename(staging / file, out / file);

@@ -11,6 +11,7 @@
 #include "motion/rotations.h"
 #include "motion/skeleton.h"
 #include "motion/up_axis.h"
+#include "viewer/palette.h"
 
 namespace troupe::exporting {
 
@@ -28,11 +29,6 @@ constexpr Vec3 kHeadTop = {0.0, 0.1, 0.0};  // the head's capsule runs up from t
 constexpr double kBoneRadius[motion::kSmplJoints] = {0.0,  0.07, 0.07,  0.1,   0.065, 0.065, 0.1,   0.05,
                                                      0.05, 0.1,  0.04,  0.04,  0.06,  0.05,  0.05,  0.05,
                                                      0.05, 0.05, 0.045, 0.045, 0.04,  0.04,  0.035, 0.035};
-
-// Dancer colours (linear RGB), repeating after eight dancers.
-constexpr std::array<double, 3> kPalette[] = {{0.90, 0.25, 0.20}, {0.20, 0.45, 0.90}, {0.25, 0.75, 0.30},
-                                              {0.95, 0.70, 0.15}, {0.60, 0.30, 0.80}, {0.15, 0.75, 0.75},
-                                              {0.90, 0.45, 0.65}, {0.55, 0.55, 0.55}};
 
 Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 Vec3 operator-(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -217,7 +213,13 @@ std::vector<double> doubles(const torch::Tensor& values) {
   return std::vector<double>(flat.data_ptr<double>(), flat.data_ptr<double>() + flat.numel());
 }
 
-// One dancer: joint nodes posed at frame 0, the skin, the coloured body, and the animation channels.
+// glTF colour factors are linear; the viewer's palette is sRGB (as CSS and three.js read it).
+double srgb_to_linear(uint8_t value) {
+  const double c = value / 255.0;
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// One dancer: a parent node named after the dancer, joint nodes posed at frame 0, the skin, the coloured body, and the animation channels.
 class DancerBuilder {
  public:
   DancerBuilder(tinygltf::Model& model, BufferWriter& buffer, const SharedAccessors& shared)
@@ -226,7 +228,7 @@ class DancerBuilder {
   void add(int64_t dancer, const motion::SmplMotion& yup, tinygltf::Animation& animation) {
     const std::string prefix = "dancer" + std::to_string(dancer);
     const auto quaternions = gltf_quaternions(yup.poses);  // (T, 24, 4)
-    const int first_joint = add_joint_nodes(prefix, quaternions[0], yup.trans[0]);
+    const int first_joint = add_joint_nodes(add_dancer_node(prefix), prefix, quaternions[0], yup.trans[0]);
     add_skinned_body(prefix, dancer, first_joint);
     add_channel(animation, shared_.times,
                 buffer_.add(to_floats(yup.trans), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3), first_joint,
@@ -238,8 +240,21 @@ class DancerBuilder {
   }
 
  private:
+  // An untransformed scene root holding the dancer's skeleton: Blender's importer makes one
+  // armature per such node (without it, every dancer's joints share the scene root and arrive as
+  // one armature), and apps can pick a dancer by name.
+  int add_dancer_node(const std::string& prefix) {
+    tinygltf::Node node;
+    node.name = prefix;
+    model_.nodes.push_back(node);
+    const int index = static_cast<int>(model_.nodes.size()) - 1;
+    model_.scenes[0].nodes.push_back(index);
+    return index;
+  }
+
   // Returns the node index of joint 0; joint j's node is that plus j.
-  int add_joint_nodes(const std::string& prefix, const torch::Tensor& rotations, const torch::Tensor& root) {
+  int add_joint_nodes(int dancer_node, const std::string& prefix, const torch::Tensor& rotations,
+                      const torch::Tensor& root) {
     const int first = static_cast<int>(model_.nodes.size());
     for (int j = 0; j < skeleton_.num_joints(); ++j) {
       tinygltf::Node node;
@@ -249,15 +264,16 @@ class DancerBuilder {
       model_.nodes.push_back(node);
       if (j > 0) model_.nodes[first + skeleton_.parents[j]].children.push_back(first + j);
     }
-    model_.scenes[0].nodes.push_back(first);
+    model_.nodes[dancer_node].children.push_back(first);
     return first;
   }
 
   void add_skinned_body(const std::string& prefix, int64_t dancer, int first_joint) {
     tinygltf::Material material;
     material.name = prefix + "_colour";
-    const auto& colour = kPalette[dancer % std::size(kPalette)];
-    material.pbrMetallicRoughness.baseColorFactor = {colour[0], colour[1], colour[2], 1.0};
+    const viewer::Rgb colour = viewer::dancer_color(static_cast<int>(dancer));
+    material.pbrMetallicRoughness.baseColorFactor = {srgb_to_linear(colour[0]), srgb_to_linear(colour[1]),
+                                                     srgb_to_linear(colour[2]), 1.0};
     material.pbrMetallicRoughness.metallicFactor = 0.0;
     material.pbrMetallicRoughness.roughnessFactor = 0.8;
     model_.materials.push_back(material);

@@ -9,6 +9,12 @@
 //                       of axes. poses is SMPL-H's layout: 22 body joints (66 values) then 30
 //                       hand joints; SMPL's two hand joints (22, 23) have no SMPL-H counterpart
 //                       and are dropped, the fingers stay zero (flat hands).
+//   SMPL-X npz          {poses (T, 165), trans (T, 3), betas (10,), gender 'neutral',
+//                       mocap_frame_rate ()}, float64, Z-up: what the SMPL-X Blender add-on's
+//                       "Add Animation" reads (its AMASS format). poses is SMPL-X's layout: 22
+//                       body joints (SMPL's 0-21), jaw, two eyes, 30 finger joints, all but the
+//                       body zero. SMPL-X's body has its own rest offsets, so the same rotations
+//                       pose it close to, not exactly on, Troupe's skeleton (docs/exports.md).
 //
 // Betas are zero: Troupe's skeleton is SMPL's mean shape.
 #include <string>
@@ -17,8 +23,9 @@
 
 namespace troupe::exporting {
 
-// Both write atomically and throw Error naming `path`.
+// Each writes atomically and throw Error naming `path`.
 void write_aistpp_pkl(const std::string& path, const GroupMotion& motion, int64_t dancer);
 void write_amass_npz(const std::string& path, const GroupMotion& motion, int64_t dancer);
+void write_smplx_npz(const std::string& path, const GroupMotion& motion, int64_t dancer);
 
 }  // namespace troupe::exporting

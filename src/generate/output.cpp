@@ -1,5 +1,7 @@
 #include "generate/output.h"
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 
 #include "audio/wav_write.h"
@@ -64,6 +66,26 @@ void write_json(const fs::path& path, const json& j) {
   write_file_atomically(path.string(), [&](std::ostream& out) { out << j.dump(1) << "\n"; });
 }
 
+// What `troupe export --to all` writes. The Blender files come last and apart: a Blender that fails
+// costs a warning, not the dance.
+void write_exports(const exporting::GroupMotion& motion, const fs::path& dir, const fs::path& music,
+                   bool with_blender) {
+  exporting::ExportOptions exports;
+  exports.name = "dance";
+  exports.audio_path = music.string();
+  std::vector<exporting::Format> blender_formats;
+  for (const exporting::Format format : exporting::formats_named("all"))
+    (exporting::needs_blender(format) ? blender_formats : exports.formats).push_back(format);
+  exporting::export_motion(motion, dir.string(), exports);
+  if (!with_blender || blender_formats.empty()) return;
+  exports.formats = blender_formats;
+  try {
+    exporting::export_motion(motion, dir.string(), exports);
+  } catch (const Error& e) {
+    spdlog::warn("{} (the dance is written without the .blend and .fbx)", e.what());
+  }
+}
+
 void check_destination(const std::string& dir) {
   if (!fs::exists(dir)) return;
   if (!fs::is_directory(dir)) fail_file(dir, "exists and is not a directory");
@@ -75,7 +97,7 @@ void check_destination(const std::string& dir) {
 }  // namespace
 
 void write_output(const std::string& dir, const Dance& dance, const audio::Audio& song, const json& report,
-                  double min_distance) {
+                  double min_distance, bool with_blender) {
   check_destination(dir);
   const fs::path building = dir + ".partial";
   try {
@@ -86,11 +108,7 @@ void write_output(const std::string& dir, const Dance& dance, const audio::Audio
     audio::write_wav_pcm16((building / "music.wav").string(), song.samples, song.sample_rate);
     write_json(building / "trajectories.json", trajectories_json(dance));
     viewer::write_viewer((building / "viewer.html").string(), viewer_scene(dance, min_distance));
-    exporting::ExportOptions exports;
-    exports.formats = exporting::formats_named("all");
-    exports.name = "dance";
-    exports.audio_path = (building / "music.wav").string();
-    exporting::export_motion(motion, (building / "exports").string(), exports);
+    write_exports(motion, building / "exports", building / "music.wav", with_blender);
     write_json(building / kMarker, report);
     fs::remove_all(dir);
     fs::rename(building, dir);

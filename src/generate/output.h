@@ -6,7 +6,9 @@
 //   trajectories.json   per dancer: the requested floor path and the generated root path
 //   report.json         generate/report.h
 //   viewer.html         the licence-free viewer, playing music.wav
-//   exports/            GLB (+ wav), BVH and SMPL files per dancer, trajectories CSV
+//   exports/            what `troupe export --to all` writes (export/export.h): GLB (+ wav),
+//                       BVH and SMPL files per dancer, trajectories CSV, and dance.blend and
+//                       dance.fbx when Blender is installed (unless with_blender is false)
 //
 // Everything is written into DIR.partial and moved into place at the end, so a failed run
 // leaves nothing half-written under DIR.
@@ -20,9 +22,9 @@
 namespace troupe::generate {
 
 // Throws Error naming `dir` when it exists and is neither empty nor an earlier Troupe output, or
-// cannot be written.
+// cannot be written. Neither a missing nor a failing Blender stops it (a failure is a warning).
 void write_output(const std::string& dir, const Dance& dance, const audio::Audio& song, const nlohmann::json& report,
-                  double min_distance);
+                  double min_distance, bool with_blender);
 
 // Where to point a user: viewer.html's path.
 std::string viewer_path(const std::string& dir);

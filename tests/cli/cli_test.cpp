@@ -12,6 +12,7 @@
 namespace {
 
 using troupe::testing::contains;
+using troupe::testing::run_command;
 using troupe::testing::run_troupe;
 
 TEST(Cli, HelpListsTheSubcommands) {
@@ -183,6 +184,10 @@ TEST(Cli, DemoWritesAFourDancerDanceWithItsReport) {
   for (const char* file : {"motion.npz", "music.wav", "viewer.html", "report.json", "trajectories.json"}) {
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / file)) << file;
   }
+  // The Blender files come with the dance exactly when Blender is installed.
+  const bool blender = run_command("command -v blender").exit_code == 0;
+  for (const char* file : {"exports/dance.blend", "exports/dance.fbx"})
+    EXPECT_EQ(std::filesystem::exists(std::filesystem::path(out) / file), blender) << file;
   std::filesystem::remove_all(out);
 }
 
@@ -253,8 +258,8 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   EXPECT_EQ(nlohmann::json::parse(card)["id"].get<std::string>(), "tiny-test");
 
   const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
-  auto r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --model " + in("model") +
-                      " --out " + in("dance") + " --json");
+  auto r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --no-blend --model " +
+                      in("model") + " --out " + in("dance") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto report = nlohmann::json::parse(r.output);
   EXPECT_EQ(report["model"].get<std::string>(), "tiny-test");
@@ -291,8 +296,8 @@ TEST(Cli, PadToTrainsAFixedCountModelThatServesFewerDancers) {
     ASSERT_EQ(r.exit_code, 0) << step << "\n" << r.output;
   }
   const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
-  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --model " + in("model") + " --out " +
-                 in("dance") + " --json");
+  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --no-blend --model " + in("model") +
+                 " --out " + in("dance") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(r.output)["dancers"].get<int>(), 2);
   r = run_troupe("--threads 1 trajectories " + song + " --dancers 1 --model " + in("model") + " --out " +

@@ -13,3 +13,11 @@ add_test(NAME export_three_loaders_in_chromium
   COMMAND ${TROUPE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/three_loaders_test.mjs
     --troupe $<TARGET_FILE:troupe> --work ${CMAKE_CURRENT_BINARY_DIR}/three_loaders_test)
 set_tests_properties(export_three_loaders_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# Blender (Debian's 3.4 or newer) opens the GLB, each BVH, the FBX (SMPL and Mixamo names) and the
+# .blend with its own importers: one armature per dancer, bones on motion.npz's joints within 1 cm,
+# the .blend's actions, fps, music and camera (skipped when Blender is not installed).
+add_test(NAME export_opens_in_blender
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/blender_test.py
+    --troupe $<TARGET_FILE:troupe> --work ${CMAKE_CURRENT_BINARY_DIR}/blender_test)
+set_tests_properties(export_opens_in_blender PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -4,7 +4,7 @@ the formats' specifications) and checks them against the motion file they came f
 
     check_exports.py FORMAT MOTION.npz EXPORT_DIR [NAME] [UNITS]
 
-FORMAT is bvh, glb, smpl-pkl, amass-npz or csv; NAME the files' base name (default "motion");
+FORMAT is bvh, glb, smpl-pkl, amass-npz, smplx-npz or csv; NAME the files' base name (default "motion");
 UNITS the BVH units, m or cm. Exits non-zero with a message on the first disagreement.
 """
 import json
@@ -211,14 +211,18 @@ def check_glb(motion, out_dir, name, units):
         joints = skin["joints"]
         expect(len(joints) == 24, "%s: skin %d has %d joints" % (path, c, len(joints)))
         expect(accessor(skin["inverseBindMatrices"]).shape == (24, 16), "%s: inverse bind matrices" % path)
-        expect(joints[0] not in parent, "%s: dancer %d's root joint has a parent" % (path, c))
+        # Each skeleton hangs from its own untransformed scene root, named after the dancer.
+        holder = parent.get(joints[0])
+        expect(holder in gltf["scenes"][gltf.get("scene", 0)]["nodes"] and nodes[holder].get("name") == "dancer%d" % c
+               and not {"translation", "rotation", "scale", "matrix"} & set(nodes[holder]),
+               "%s: dancer %d's root joint is not under an untransformed scene root 'dancer%d'" % (path, c, c))
         world_rotation, world_position = {}, {}
         for j in joints:  # parents come first in the skin's order
             node = nodes[j]
             translation = tracks.get((j, "translation"), np.broadcast_to(node.get("translation", [0, 0, 0]), (frames, 3)))
             rotation = quaternion_matrices(tracks.get((j, "rotation"),
                                                       np.broadcast_to(node.get("rotation", [0, 0, 0, 1]), (frames, 4))))
-            if j in parent:
+            if j != joints[0]:
                 p = parent[j]
                 world_position[j] = np.einsum("tij,tj->ti", world_rotation[p], translation) + world_position[p]
                 world_rotation[j] = world_rotation[p] @ rotation
@@ -268,6 +272,26 @@ def check_amass_npz(motion, out_dir, name, units):
         expect(float(d["mocap_framerate"]) == float(motion["fps"]), "%s: mocap_framerate" % path)
 
 
+def check_smplx_npz(motion, out_dir, name, units):
+    """What the SMPL-X Blender add-on's Add Animation reads: trans, gender (as str()), the frame
+    rate (as int()), betas and poses, one row of 55 joints (SMPL-X's order) per frame."""
+    dancers, frames = motion["poses"].shape[:2]
+    for c in range(dancers):
+        path = "%s/%s_dancer%d_smplx.npz" % (out_dir, name, c)
+        d = np.load(path)
+        expect(sorted(d.files) == ["betas", "gender", "mocap_frame_rate", "poses", "trans"], "%s: %s" % (path, d.files))
+        expect(d["poses"].shape == (frames, 165) and d["poses"].dtype == np.float64, "%s: poses %s %s"
+               % (path, d["poses"].shape, d["poses"].dtype))
+        expect(np.allclose(d["poses"][:, :66], motion["poses"][c][:, :66], atol=1e-6), "%s: body poses" % path)
+        expect(not d["poses"][:, 66:].any(), "%s: jaw, eyes and fingers not zero" % path)
+        expect(d["trans"].shape == (frames, 3) and d["trans"].dtype == np.float64, "%s: trans" % path)
+        expect(np.allclose(d["trans"], motion["trans"][c], atol=1e-6), "%s: trans (Z-up)" % path)
+        expect(d["betas"].shape == (10,) and d["betas"].dtype == np.float64 and not d["betas"].any(), "%s: betas" % path)
+        expect(d["gender"].dtype.kind == "U" and str(d["gender"]) == "neutral", "%s: gender %s" % (path, d["gender"]))
+        expect(d["mocap_frame_rate"].shape == () and int(d["mocap_frame_rate"]) == int(motion["fps"]),
+               "%s: mocap_frame_rate" % path)
+
+
 def check_csv(motion, out_dir, name, units):
     dancers, frames = motion["poses"].shape[:2]
     path = "%s/%s_trajectories.csv" % (out_dir, name)
@@ -289,7 +313,7 @@ def main():
     motion = np.load(motion_path)
     expect(str(motion["up"]) == "z", "%s: up is %s" % (motion_path, motion["up"]))
     checks = {"bvh": check_bvh, "glb": check_glb, "smpl-pkl": check_smpl_pkl, "amass-npz": check_amass_npz,
-              "csv": check_csv}
+              "smplx-npz": check_smplx_npz, "csv": check_csv}
     checks[fmt]({k: motion[k].astype(np.float64) if k != "up" else motion[k] for k in motion.files}, out_dir, name,
                 units)
 

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "core/error.h"
 #include "core/npz.h"
 #include "data/pickle.h"
+#include "export/blender.h"
 #include "export/bvh.h"
 #include "export/motion_file.h"
 #include "motion/up_axis.h"
@@ -159,6 +161,7 @@ TEST(Export, BvhInCentimetresWithMixamoNames) { expect_python_accepts("bvh", "cm
 TEST(Export, GlbMatchesOurForwardKinematicsInCPython) { expect_python_accepts("glb"); }
 TEST(Export, SmplPicklesLoadInCPython) { expect_python_accepts("smpl-pkl"); }
 TEST(Export, AmassNpzLoadsInNumPy) { expect_python_accepts("amass-npz"); }
+TEST(Export, SmplxNpzHoldsWhatTheSmplxAddonReads) { expect_python_accepts("smplx-npz"); }
 TEST(Export, TrajectoriesReadBack) { expect_python_accepts("csv"); }
 
 TEST(Export, BvhHeaderSaysWhatTheIssueAsks) {
@@ -222,11 +225,12 @@ TEST(Export, AllWritesEveryFileAndTheSidecarWav) {
   options.name = "duet";
   options.audio_path = song;
   const auto files = export_motion(dance(), (dir / "out").string(), options);
-  EXPECT_EQ(files.size(), 2 + 3 * kDancers + 1 + 2);
-  for (const char* name :
-       {"duet.glb", "duet.wav", "duet_dancer2.bvh", "duet_dancer0.pkl", "duet_dancer1_amass.npz", "duet.npz",
-        "duet_trajectories.csv", "duet_trajectories.json"})
+  const bool blender = blender_available();
+  EXPECT_EQ(files.size(), 2 + 4 * kDancers + 1 + 2 + (blender ? 2 : 0));
+  for (const char* name : {"duet.glb", "duet.wav", "duet_dancer2.bvh", "duet_dancer0.pkl", "duet_dancer1_amass.npz",
+                           "duet_dancer2_smplx.npz", "duet.npz", "duet_trajectories.csv", "duet_trajectories.json"})
     EXPECT_TRUE(fs::exists(dir / "out" / name)) << name;
+  for (const char* name : {"duet.blend", "duet.fbx"}) EXPECT_EQ(fs::exists(dir / "out" / name), blender) << name;
   EXPECT_EQ(fs::file_size(dir / "out" / "duet.wav"), fs::file_size(song));
   EXPECT_FALSE(fs::exists(dir / "out.partial"));
   fs::remove_all(dir);
@@ -253,9 +257,29 @@ TEST(Export, AnUnwritableDestinationIsAnErrorNamingIt) {
   fs::remove_all(dir);
 }
 
+// A stand-in `blender` that fails as Blender does on a Python exception: the error names the
+// file and Blender's reason in one line, and nothing is left behind.
+TEST(Export, AFailingBlenderIsOneErrorWithItsReasonAndLeavesNothing) {
+  const fs::path dir = temp_dir("failing_blender");
+  fs::create_directories(dir / "bin");
+  std::ofstream(dir / "bin" / "blender") << "#!/bin/sh\necho 'Traceback (most recent call last):'\n"
+                                            "echo 'ValueError: no scene to save'\necho\n"
+                                            "echo \"Error: script failed, file: 'x.py', exiting.\"\nexit 1\n";
+  fs::permissions(dir / "bin" / "blender", fs::perms::owner_all);
+  const std::string path = std::getenv("PATH");
+  ::setenv("PATH", ((dir / "bin").string() + ":" + path).c_str(), 1);
+  const fs::path out = dir / "out";
+  expect_error([&] { export_motion(dance(), out.string(), options_for("blend")); },
+               {(dir / "out.partial" / "motion.blend").string(), "Blender", "failed: ValueError: no scene to save"});
+  ::setenv("PATH", path.c_str(), 1);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(dir / "out.partial"));
+  fs::remove_all(dir);
+}
+
 TEST(Export, UnknownFormatNamesAreRefused) {
-  expect_error([] { formats_named("fbx"); }, {"'fbx'", "glb"});
-  EXPECT_EQ(formats_named("all").size(), 6u);
+  expect_error([] { formats_named("obj"); }, {"'obj'", "glb", "smplx-npz", "blend", "fbx"});
+  EXPECT_EQ(formats_named("all").size(), blender_available() ? 9u : 7u);
 }
 
 TEST(ExportCommand, ExportsAMotionFileAndReportsBadInputInOneLine) {
@@ -270,6 +294,29 @@ TEST(ExportCommand, ExportsAMotionFileAndReportsBadInputInOneLine) {
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_TRUE(contains(bad.output, nan + ": key 'trans' holds a non-finite value")) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
+  fs::remove_all(dir);
+}
+
+// What a user without Blender sees: asking for its files is one line naming the package; `all`
+// leaves them out and writes the rest.
+TEST(ExportCommand, WithoutBlenderBlendAndFbxAreOneClearErrorAndAllWorks) {
+  const fs::path dir = temp_dir("noblender");
+  const std::string motion_path = write_dance(dir);
+  const std::string troupe = std::string("env PATH=") + (dir / "empty").string() + " " + TROUPE_BINARY;
+  for (const char* format : {"blend", "fbx"}) {
+    const CommandRun refused = run_command(troupe + " export " + motion_path + " --to " + format + " --out " +
+                                           (dir / "out").string());
+    EXPECT_EQ(refused.exit_code, 1) << refused.output;
+    EXPECT_TRUE(contains(refused.output, std::string("--to ") + format + ": needs Blender")) << refused.output;
+    EXPECT_TRUE(contains(refused.output, "apt-get install blender")) << refused.output;
+    EXPECT_EQ(std::count(refused.output.begin(), refused.output.end(), '\n'), 1) << refused.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  const CommandRun all = run_command(troupe + " --quiet export " + motion_path + " --out " + (dir / "out").string());
+  EXPECT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "motion_dancer0_smplx.npz"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "motion.blend"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "motion.fbx"));
   fs::remove_all(dir);
 }
 

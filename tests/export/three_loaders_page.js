@@ -36,9 +36,11 @@ window.readGlb = async (base64, times) => {
   gltf.scene.traverse((object) => { if (object.isSkinnedMesh) meshes.push(object); });
   return {
     skeletons: new Set(meshes.map((mesh) => mesh.skeleton)).size,
+    sceneRoots: gltf.scene.children.map((object) => object.name),
     meshes: meshes.map((mesh) => ({
       name: mesh.name,
       bones: mesh.skeleton.bones.map((bone) => bone.name),
+      skeletonParent: mesh.skeleton.bones[0].parent.name,  // the node holding the dancer's skeleton
       joints: gltf.animations.length ? posedBones(gltf.scene, gltf.animations[0], mesh.skeleton.bones, times) : [],
     })),
     clips: gltf.animations.map(clipSummary),

@@ -1,7 +1,8 @@
 // Loads `troupe export`'s GLB and BVH with three.js's GLTFLoader and BVHLoader in headless Chromium
-// and checks them against the motion file they came from: one skinned skeleton per dancer, one
-// clip of the right duration, 24 BVH joints keyed once per frame at 1 / fps, and the joints' world
-// positions, as three.js plays the clips, equal to the motion's FK joints within 1 mm.
+// and checks them against the motion file they came from: one skinned skeleton per dancer, under
+// its own node, one clip of the right duration, 24 BVH joints keyed once per frame at 1 / fps, and
+// the joints' world positions, as three.js plays the clips, equal to the motion's FK joints within
+// 1 mm.
 // Usage: node three_loaders_test.mjs --troupe BIN --work DIR
 // Exits 77 (ctest's SKIP_RETURN_CODE) when Chromium is not installed.
 import { execFileSync } from 'node:child_process';
@@ -88,6 +89,8 @@ async function checkGlb(page, file, motion, times) {
     const bones = SMPL_JOINTS.map((joint) => `dancer${c}_${joint}`);
     check(JSON.stringify(mesh.bones) === JSON.stringify(bones),
       `GLB: ${mesh.name}'s skeleton is SMPL's 24 joints, in order`);
+    check(mesh.skeletonParent === `dancer${c}` && glb.sceneRoots.includes(`dancer${c}`),
+      `GLB: dancer ${c}'s skeleton hangs from its own scene root node "dancer${c}" (${mesh.skeletonParent})`);
     const error = largestError(mesh.joints, motion.joints[c], SMPL_JOINTS.map((_, j) => j));
     check(error <= TOLERANCE_M,
       `GLB: dancer ${c}'s joints as three.js plays them match motion.npz (${error.toExponential(2)} m)`);

@@ -223,7 +223,7 @@ TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {
   fs::remove_all(dir);
   const Dance& dance = planned_dance();
   ReportContext context{models().id, "test song", 1, 0.5, {15, 30, 45}, {}};
-  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5);
+  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5, false);
   for (const char* file : {"motion.npz", "music.wav", "trajectories.json", "report.json", "viewer.html",
                            "exports/dance.glb", "exports/dance_dancer0.bvh"}) {
     EXPECT_TRUE(fs::exists(fs::path(dir) / file)) << file;
@@ -237,11 +237,11 @@ TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {
   EXPECT_EQ(report["per_dancer"].size(), 3u);
   EXPECT_EQ(report["group"]["trajectory_error_max_m"].get<double>(), 0.0);
 
-  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5);  // an earlier output is replaced
+  write_output(dir, dance, song().audio, dance_report(dance, context), 0.5, false);  // an earlier output is replaced
   const std::string foreign = dir + "_foreign";
   fs::create_directories(foreign);
   std::ofstream(fs::path(foreign) / "notes.txt") << "mine";
-  EXPECT_NE(error_of([&] { write_output(foreign, dance, song().audio, {}, 0.5); }).find("not an earlier Troupe output"),
+  EXPECT_NE(error_of([&] { write_output(foreign, dance, song().audio, {}, 0.5, false); }).find("not an earlier Troupe output"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(foreign + ".partial"));
   fs::remove_all(dir);

@@ -13,7 +13,7 @@
 namespace troupe::cli {
 
 void add_export_command(CLI::App& app, const GlobalOptions&) {
-  auto* cmd = app.add_subcommand("export", "Export a motion as GLB, BVH, SMPL pkl/npz or trajectory CSV/JSON");
+  auto* cmd = app.add_subcommand("export", "Export a motion as GLB, BVH, SMPL pkl/npz, SMPL-X npz, trajectory CSV/JSON, .blend or FBX");
   struct Options {
     std::string motion_path, format = "all", out_dir, audio_path, units = "m", names = "smpl";
   };
@@ -25,12 +25,12 @@ void add_export_command(CLI::App& app, const GlobalOptions&) {
       ->check(CLI::IsMember(exporting::format_names()))
       ->capture_default_str();
   cmd->add_option("--out", opt->out_dir, "Output folder (created; same-named files are replaced)")->required();
-  cmd->add_option("--audio", opt->audio_path, "The music, copied beside the GLB as <name>.wav")
+  cmd->add_option("--audio", opt->audio_path, "The music, copied beside the GLB as <name>.wav and into the .blend")
       ->check(CLI::ExistingFile);
   cmd->add_option("--units", opt->units, "BVH lengths: m or cm")
       ->check(CLI::IsMember({"m", "cm"}))
       ->capture_default_str();
-  cmd->add_option("--names", opt->names, "BVH joint names: smpl or mixamo")
+  cmd->add_option("--names", opt->names, "Joint names in the BVH, .blend and FBX: smpl or mixamo")
       ->check(CLI::IsMember({"smpl", "mixamo"}))
       ->capture_default_str();
   cmd->callback([opt] {

@@ -31,6 +31,7 @@ struct Options {
   std::string song, out, plan, model = generate::default_model_dir();
   generate::GenerateOptions generate;
   bool json = false;
+  bool no_blend = false;
 };
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -83,7 +84,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   for (const double t : grid.beat_times) context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
   start = Clock::now();
   nlohmann::json report = generate::dance_report(dance, context);
-  generate::write_output(opt.out, dance, song, report, opt.generate.floor_limits.min_distance);
+  generate::write_output(opt.out, dance, song, report, opt.generate.floor_limits.min_distance, !opt.no_blend);
   report["timings_s"]["output"] = seconds_since(start);
   if (opt.json) {
     std::cout << report.dump(2) << "\n";
@@ -120,6 +121,8 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--json", opt->json, "Print report.json instead of a summary");
+  cmd->add_flag("--no-blend", opt->no_blend,
+                "Skip the Blender files (exports/dance.blend and .fbx), written when Blender is installed");
 }
 
 }  // namespace
