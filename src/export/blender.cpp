@@ -110,13 +110,13 @@ void write_with_blender(const GroupMotion& motion, const BlenderFiles& files, co
   const std::string& named = files.blend.empty() ? files.fbx : files.blend;
   const std::string blender = blender_on_path();
   if (blender.empty()) fail_file(named, blender_missing_problem());
-  const fs::path work = work_dir;
+  const fs::path work = fs::absolute(work_dir);  // Blender refuses relative paths to save to
   fs::create_directories(work);
   const fs::path script = work / "troupe_blender.py", job_path = work / "job.json", log = work / "blender.log";
   write_file_atomically(script.string(), [](std::ostream& out) { out << kBlenderScript; });
   write_glb((work / "dance.glb").string(), motion);
   const json job = {{"glb", (work / "dance.glb").string()},
-                    {"audio", files.audio_wav},
+                    {"audio", files.audio_wav.empty() ? "" : fs::absolute(files.audio_wav).string()},
                     {"fps", motion.fps},
                     {"frames", motion.frames()},
                     {"bone_names", bone_names(files.names)},

@@ -17,8 +17,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 TROUPE_BLENDER_DIR = os.path.join(HERE, "..", "..", "src", "export", "blender")
 
 
-def run(*command):
-    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+def run(*command, cwd=None):
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd)
     if result.returncode != 0:
         sys.exit("blender_test: %s failed (%d):\n%s" % (" ".join(command), result.returncode, result.stdout[-4000:]))
     return result.stdout
@@ -29,21 +29,24 @@ def main():
     parser.add_argument("--troupe", required=True)
     parser.add_argument("--work", required=True)
     args = parser.parse_args()
+    args.work = os.path.abspath(args.work)
     blender = shutil.which("blender")
     if not blender:
         print("no blender on PATH (Debian: apt-get install blender); skipped")
         sys.exit(77)
     shutil.rmtree(args.work, ignore_errors=True)
     dataset, out = os.path.join(args.work, "synth"), os.path.join(args.work, "export")
-    troupe = [args.troupe, "--quiet", "--threads", "1"]
+    troupe = [os.path.abspath(args.troupe), "--quiet", "--threads", "1"]
     run(*troupe, "synth", "--out", dataset, "--sequences", "1", "--dancers", "3", "--seconds", "5",
         "--sample-rate", "8000")
     [sequence] = os.listdir(os.path.join(dataset, "motions_smpl"))
     name = sequence[:-len(".pkl")]
     music = os.path.join(dataset, "musics", name + ".wav")
-    motion = os.path.join(dataset, "motions_smpl", sequence)
-    run(*troupe, "export", motion, "--to", "all", "--audio", music, "--out", out)
-    run(*troupe, "export", motion, "--to", "fbx", "--names", "mixamo", "--out", os.path.join(args.work, "mixamo"))
+    # Relative paths, as a user types them (Blender itself only takes absolute ones).
+    motion = os.path.join("synth", "motions_smpl", sequence)
+    run(*troupe, "export", motion, "--to", "all", "--audio", os.path.relpath(music, args.work), "--out", "export",
+        cwd=args.work)
+    run(*troupe, "export", motion, "--to", "fbx", "--names", "mixamo", "--out", "mixamo", cwd=args.work)
     report = run(blender, "-b", os.path.join(out, name + ".blend"), "--factory-startup", "--python-exit-code", "1",
                  "--python", os.path.join(HERE, "check_in_blender.py"), "--", out, name,
                  os.path.join(args.work, "mixamo", name + ".fbx"), music, TROUPE_BLENDER_DIR)
