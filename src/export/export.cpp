@@ -134,7 +134,8 @@ std::vector<Format> formats_named(const std::string& name) {
   }
   for (const auto& entry : kFormats) {
     if (entry.first != name) continue;
-    if (needs_blender(entry.second) && !blender_available()) throw Error("--to " + name + ": " + blender_missing_problem());
+    if (needs_blender(entry.second) && !blender_available())
+      throw Error("--to " + name + ": " + blender_missing_problem());
     return {entry.second};
   }
   std::string known;

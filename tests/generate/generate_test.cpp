@@ -241,8 +241,8 @@ TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {
   const std::string foreign = dir + "_foreign";
   fs::create_directories(foreign);
   std::ofstream(fs::path(foreign) / "notes.txt") << "mine";
-  EXPECT_NE(error_of([&] { write_output(foreign, dance, song().audio, {}, 0.5, false); }).find("not an earlier Troupe output"),
-            std::string::npos);
+  const std::string refused = error_of([&] { write_output(foreign, dance, song().audio, {}, 0.5, false); });
+  EXPECT_NE(refused.find("not an earlier Troupe output"), std::string::npos) << refused;
   EXPECT_FALSE(fs::exists(foreign + ".partial"));
   fs::remove_all(dir);
   fs::remove_all(foreign);

@@ -13,7 +13,8 @@
 namespace troupe::cli {
 
 void add_export_command(CLI::App& app, const GlobalOptions&) {
-  auto* cmd = app.add_subcommand("export", "Export a motion as GLB, BVH, SMPL pkl/npz, SMPL-X npz, trajectory CSV/JSON, .blend or FBX");
+  auto* cmd = app.add_subcommand(
+      "export", "Export a motion as GLB, BVH, SMPL pkl/npz, SMPL-X npz, trajectory CSV/JSON, .blend or FBX");
   struct Options {
     std::string motion_path, format = "all", out_dir, audio_path, units = "m", names = "smpl";
   };
