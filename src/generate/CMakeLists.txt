@@ -4,6 +4,6 @@ add_library(troupe_generate STATIC models.cpp pipeline.cpp report.cpp output.cpp
 target_link_libraries(troupe_generate PUBLIC troupe_trainers troupe_control troupe_eval troupe_dataset troupe_export troupe_viewer
   PRIVATE spdlog::spdlog)
 target_compile_definitions(troupe_generate PRIVATE
-  TROUPE_BUNDLED_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/troupe-synth-v2")
+  TROUPE_BUNDLED_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/troupe-synth-v3")
 troupe_use_torch(troupe_generate)
 troupe_warnings(troupe_generate)
