@@ -32,9 +32,9 @@ struct Leg {
 };
 constexpr Leg kLegs[2] = {{1, 4, 7, 0, 2}, {2, 5, 8, 1, 3}};
 
-// A plant: contact frames first..last, the ankle held where it is on frame `anchor`.
+// A plant: contact frames first..last, the ankle held where it is on frame `first`.
 struct Plant {
-  int64_t first, last, anchor;
+  int64_t first, last;
 };
 
 // The plants of one leg: each contact run, cut where holding the ankle where it was on the
@@ -59,8 +59,8 @@ std::vector<Plant> plants_of(const torch::Tensor& planted, const torch::Tensor& 
       ++t;
       continue;
     }
-    Plant p{t, t, t};
-    while (p.last + 1 < frames && is_planted[p.last + 1] && holds(p.anchor, p.last + 1)) ++p.last;
+    Plant p{t, t};
+    while (p.last + 1 < frames && is_planted[p.last + 1] && holds(p.first, p.last + 1)) ++p.last;
     plants.push_back(p);
     t = p.last + 1;
     if (t < frames && is_planted[t]) t += options.step_frames;  // cut inside a contact run: step on
@@ -70,7 +70,7 @@ std::vector<Plant> plants_of(const torch::Tensor& planted, const torch::Tensor& 
 
 // What locking does to one frame: the foot is moved by the offset (position and rotation)
 // interpolated from frame `from`'s offset to frame `to`'s by `u`. A plant's frames carry their
-// own offset (from = to = the frame); `kNoOffset` stands for the motion as it is.
+// own offset (from = to = the frame); `no_offset` stands for the motion as it is.
 struct Blend {
   std::vector<int64_t> frame, from, to;
   std::vector<double> u;
@@ -122,23 +122,22 @@ void lock_leg(torch::Tensor& poses, const WorldTransforms& world, const Leg& leg
   const auto contact = (contacts.select(-1, leg.ankle_contact) > 0.5) | (contacts.select(-1, leg.toe_contact) > 0.5);
   const auto ankle_all = world.positions.select(-2, leg.ankle);  // (T, 3)
   const auto hip_all = world.positions.select(-2, leg.hip);
-  const double leg_length = ((world.positions.select(-2, leg.knee) - hip_all)[0].norm() +
-                             (ankle_all - world.positions.select(-2, leg.knee))[0].norm())
-                                .item<double>();
+  const auto& bones = smpl_skeleton().offsets;
+  const double leg_length = (bones[leg.knee].norm() + bones[leg.ankle].norm()).item<double>();
   const std::vector<Plant> plants = plants_of(plant_frames(contact, options), ankle_all, hip_all, leg_length, options);
   if (plants.empty()) return;
   const int64_t frames = contact.size(0);
   const auto foot_all = matrix_to_quaternion(world.rotations.select(-3, leg.ankle));  // (T, 4)
 
-  // Each plant frame's offset: from its own ankle to the anchor's, and its foot's rotation onto
-  // the anchor's; row T is no offset.
+  // Each plant frame's offset: from its own ankle to the plant's first, and its foot's rotation
+  // onto the first's; row T is no offset.
   auto shift = torch::zeros({frames + 1, 3}, torch::kFloat64);
   auto turn = torch::zeros({frames + 1, 4}, torch::kFloat64);
   turn.select(-1, 0).fill_(1.0);
   for (const Plant& p : plants) {
     const auto span = torch::indexing::Slice(p.first, p.last + 1);
-    shift.index_put_({span}, ankle_all[p.anchor] - ankle_all.index({span}));
-    turn.index_put_({span}, quaternion_multiply(foot_all[p.anchor].expand({p.last - p.first + 1, 4}),
+    shift.index_put_({span}, ankle_all[p.first] - ankle_all.index({span}));
+    turn.index_put_({span}, quaternion_multiply(foot_all[p.first].expand({p.last - p.first + 1, 4}),
                                                 quaternion_conjugate(foot_all.index({span}))));
   }
   const Blend blend = blend_schedule(plants, frames, options.blend_frames, frames);
