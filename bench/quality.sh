@@ -15,7 +15,7 @@
 #
 # Environment: MODEL (model directory; default the bundled one), SEED (9001), SONGS (15), REFERENCE_SONGS (100),
 # SONG_SECONDS (24), REAL ("frantic traveling_minstrels battle"; empty skips), REAL_DANCERS (5),
-# THREADS (all cores), GENERATE_OPTIONS (extra `generate` options, e.g. "--steps 50"),
+# WAYS ("dbn dbn-raw plan": which ways to dance), THREADS (all cores), GENERATE_OPTIONS (extra `generate` options, e.g. "--steps 50"),
 # WORK (/tmp/troupe-quality, removed first), BIN (build/troupe).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,12 +26,17 @@ REFERENCE_SONGS=${REFERENCE_SONGS:-100}
 SONG_SECONDS=${SONG_SECONDS:-24}
 REAL=${REAL-"frantic traveling_minstrels battle"}
 REAL_DANCERS=${REAL_DANCERS:-5}
+WAYS=${WAYS:-dbn dbn-raw plan}
 THREADS=${THREADS:-$(nproc)}
 WORK=${WORK:-/tmp/troupe-quality}
 COUNTS=(2 3 4 5 6)
 MUSIC_DIR=/usr/share/games/wesnoth/1.16/data/core/music
 troupe() { "$BIN" --quiet --threads "$THREADS" "$@"; }
 model_options=(${MODEL:+--model "$MODEL"} ${GENERATE_OPTIONS:-})
+
+for way in $WAYS; do
+  case $way in dbn | dbn-raw | plan) ;; *) echo "WAYS: unknown way '$way' (dbn, dbn-raw, plan)" >&2 && exit 2 ;; esac
+done
 
 rm -rf "$WORK" && mkdir -p "$WORK"
 troupe synth --out "$WORK/heldout" --sequences "$SONGS" --seconds "$SONG_SECONDS" --dancers 2,3,4,5,6 --seed "$SEED"
@@ -59,9 +64,13 @@ dance_heldout() {
   echo "$way: $(awk "BEGIN {printf \"%.1f\", $(date +%s.%N) - $start}") s to dance $SONGS songs of $SONG_SECONDS s" \
     >> "$WORK/timings.txt"
 }
-dance_heldout dbn
-dance_heldout dbn-raw --no-foot-lock
-dance_heldout plan --formation "$WORK/plan.json"
+for way in $WAYS; do
+  case $way in
+    dbn) dance_heldout dbn ;;
+    dbn-raw) dance_heldout dbn-raw --no-foot-lock ;;
+    plan) dance_heldout plan --formation "$WORK/plan.json" ;;
+  esac
+done
 
 without_constants() { sed '/^protocol constants:/,$d'; }  # `troupe eval --json` has them all
 score() {
@@ -71,7 +80,7 @@ score() {
     without_constants
 }
 score "ground truth (held-out Troupe-Synth, seed $SEED)" "$WORK/heldout"
-for way in dbn dbn-raw plan; do score "model ${MODEL:-(bundled)}, $way" "$WORK/$way"; done
+for way in $WAYS; do score "model ${MODEL:-(bundled)}, $way" "$WORK/$way"; done
 echo
 cat "$WORK/timings.txt"
 

@@ -19,6 +19,9 @@ T=build/troupe
 run() { nice -n 19 "$T" --quiet "$@"; }
 resume_flag() { [ -f "$1/checkpoint.pt" ] && echo --resume || true; }
 mkdir -p "$WORK"
+# Under the kernel's autogroup scheduling, CPU time is shared between sessions before nice is
+# looked at: lower this session's group too, or a background run takes a whole core from builds.
+if [ -w /proc/self/autogroup ]; then echo 19 > /proc/self/autogroup; fi
 
 if [ -z "${PACK_ONLY:-}" ]; then
   [ -d "$WORK/synth" ] || run --threads 2 synth --out "$WORK/synth" --sequences 240 --seconds 30 \

@@ -197,8 +197,9 @@ Dance generate_dance(const audio::Audio& song, const std::string& source, Models
       motion::decode_motion(models.motion.data.normalizer.unnormalize(normalized.to(torch::kFloat64)));
   dance.poses = decoded.motion.poses;
   dance.trans = decoded.motion.trans.clone();
-  // The condition, exactly: un-normalizing clips to the training range, the plan need not.
-  dance.trans.narrow(-1, 0, 2).copy_(dance.requested);
+  // The condition, exactly: un-normalizing clips to the training range, the plan need not. A
+  // one-stage (Table 3 baseline) denoiser is not conditioned on the path and writes its own.
+  if (!models.motion.model->config().one_stage_baseline) dance.trans.narrow(-1, 0, 2).copy_(dance.requested);
   dance.contacts = (decoded.contacts > 0.5).to(torch::kFloat32);
   if (options.foot_lock) {
     dance.poses = motion::lock_feet(dance.poses, dance.trans, dance.contacts).to(dance.poses.scalar_type());

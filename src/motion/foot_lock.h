@@ -24,9 +24,12 @@ struct FootLockOptions {
   // A plant ends where the held ankle would be more than max_drift (metres, on the floor) from
   // the motion's own, or farther from the hip than max_reach of the leg's length; the foot
   // then steps on over step_frames and plants again.
-  double max_drift = 0.15;
+  // 0.3 m and 5 frames: on real songs, where the DBN's paths move more than Troupe-Synth's,
+  // 0.15 m and 3 frames left the planted feet at ~0.12-0.2 m/s, these at <= 0.08 m/s, with the
+  // held-out Troupe-Synth scores unchanged (docs/quality.md).
+  double max_drift = 0.3;
   double max_reach = 1.0;
-  int64_t step_frames = 3;
+  int64_t step_frames = 5;
 };
 
 // Contact runs of one foot (T,) bool, cleaned for locking: runs shorter than

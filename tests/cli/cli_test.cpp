@@ -256,10 +256,19 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   }
   std::ifstream card(in("model/model.json"));
   EXPECT_EQ(nlohmann::json::parse(card)["id"].get<std::string>(), "tiny-test");
+  // A Table 3 variant: the run's config records the part taken out.
+  auto r = run_troupe("--quiet --threads 1 train motion --data " + in("cache") + " --config tiny --out " + in("ablated") +
+                      " --steps 1 --ablation no-footwork-adaptor");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream ablated_file(in("ablated/config.json"));
+  const auto ablated = nlohmann::json::parse(ablated_file)["trainer"]["config"];
+  EXPECT_EQ(ablated["use_footwork_adaptor"].get<double>(), 0) << ablated.dump();  // config.json writes flags as 0/1
+  EXPECT_EQ(ablated["use_fusion_projection"].get<double>(), 1);
+  EXPECT_EQ(ablated["one_stage_baseline"].get<double>(), 0);
 
   const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
-  auto r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --no-blend --model " +
-                      in("model") + " --out " + in("dance") + " --json");
+  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --no-blend --model " + in("model") +
+                 " --out " + in("dance") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto report = nlohmann::json::parse(r.output);
   EXPECT_EQ(report["model"].get<std::string>(), "tiny-test");

@@ -224,12 +224,14 @@ TEST(Generate, RequestsTheModelCannotServeAreRefused) {
 }
 
 // The bundled navigator with an untrained paper-fusion denoiser for 3 dancers whose record says
-// it was trained padded to `pad_to` (0: not padded): enough for shapes, masks and errors.
-Models fixed_count_models(int64_t pad_to) {
+// it was trained padded to `pad_to` (0: not padded): enough for shapes, masks and errors. A
+// one-stage one is the Table 3 baseline that denoises the floor path too.
+Models fixed_count_models(int64_t pad_to, bool one_stage = false) {
   Models m = models();  // a copy; only its denoiser is replaced
   auto config = tcdiff::tcdiff_preset("tiny");
   config.fusion = tcdiff::FusionMode::kPaper;
   config.dancers = 3;
+  config.one_stage_baseline = one_stage;
   config.window = m.motion.data.window;
   torch::manual_seed(0);
   m.motion.model = tcdiff::Denoiser(config);
@@ -263,6 +265,19 @@ TEST(Generate, AModelTrainedPaddedToThreeDancesFewerAndRefusesMore) {
   Models unpadded = fixed_count_models(0);
   const std::string fewer = error_of([&] { floor_trajectories(song().audio, "s", unpadded, options); });
   EXPECT_NE(fewer.find("serves 3 to 3 dancers, not 2"), std::string::npos) << fewer;
+}
+
+TEST(Generate, AOneStageBaselineDancesItsOwnFloorPathNotTheNavigators) {
+  GenerateOptions options;
+  options.dancers = 3;
+  options.sampling_steps = 2;
+  Models one_stage = fixed_count_models(0, true);
+  const Dance own = generate_dance(song().audio, "test song", one_stage, options);
+  EXPECT_TRUE(torch::isfinite(own.trans).all().item<bool>());
+  EXPECT_GT((own.trans.narrow(-1, 0, 2) - own.requested).abs().max().item<double>(), 0.1);
+  Models two_stage = fixed_count_models(0);
+  const Dance guided = generate_dance(song().audio, "test song", two_stage, options);
+  EXPECT_TRUE(torch::equal(guided.trans.narrow(-1, 0, 2), guided.requested));
 }
 
 TEST(Output, WritesEveryFileAtomicallyAndRefusesForeignFolders) {

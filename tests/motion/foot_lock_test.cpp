@@ -148,6 +148,7 @@ TEST(LockFeet, CutsALongContactWhereTheFootWouldFallBehind) {
   g.contacts.index_put_({0, Slice(), 0}, 1.0);  // "in contact" all along while the body glides away
   FootLockOptions options;
   options.max_drift = 0.155;  // clear of the glide's whole centimetres
+  options.step_frames = 3;
   const auto joints = joints_of(lock_feet(g.poses, g.trans, g.contacts, options), g.trans)[0];
   const auto ankle = joints.index({Slice(), kLeftAnkle});
   // Held at frame 0 until it would lie more than 15.5 cm behind (frame 16), it steps on over 3

@@ -79,6 +79,13 @@ void run(train::Trainee& trainee, const CommonOptions& o, bool quiet) {
   if (!result.last_validation.empty()) spdlog::info("validation: {}", format_terms(result.last_validation));
 }
 
+// The paper's Table 3 variants: the full model, or one part taken out.
+void apply_ablation(tcdiff::TcdiffConfig& config, const std::string& variant) {
+  config.use_footwork_adaptor = variant != "no-footwork-adaptor";
+  config.use_fusion_projection = variant != "no-fusion-projection";
+  config.one_stage_baseline = variant == "one-stage";
+}
+
 // Paper fusion is built for one count: the one with the most training windows unless asked.
 int64_t most_common_count(const data::DatasetCache& cache) {
   const std::string split = train::training_split(cache);
@@ -131,6 +138,7 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
   auto* cmd = train_cmd.add_subcommand("motion", "Train the trajectory-controllable denoiser (trajectories -> motion)");
   struct Options : CommonOptions {
     std::string fusion = "paper";
+    std::string ablation = "full";
     int64_t dancers = 0;
     double ema_beta = 0;
   };
@@ -138,6 +146,11 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
   add_common_options(*cmd, *opt);
   cmd->add_option("--fusion", opt->fusion, "paper (one dancer count) or count-agnostic (any count)")
       ->check(CLI::IsMember({"paper", "count-agnostic"}))
+      ->capture_default_str();
+  cmd->add_option("--ablation", opt->ablation,
+                  "Table 3 variant: full, no-footwork-adaptor, no-fusion-projection, or one-stage (EDGE-style: "
+                  "the denoiser writes the floor path too)")
+      ->check(CLI::IsMember({"full", "no-footwork-adaptor", "no-fusion-projection", "one-stage"}))
       ->capture_default_str();
   cmd->add_option("--dancers", opt->dancers, "Train on this dancer count only (paper fusion default: the most common)")
       ->check(CLI::PositiveNumber);
@@ -147,6 +160,7 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = tcdiff::tcdiff_preset(opt->config);
     config.fusion = tcdiff::parse_fusion_mode(opt->fusion);
+    apply_ablation(config, opt->ablation);
     auto options = train::motion_train_defaults(opt->config);
     if (opt->batch > 0) options.batch = opt->batch;
     if (opt->lr > 0) options.lr = opt->lr;

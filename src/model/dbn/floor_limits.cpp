@@ -1,5 +1,6 @@
 #include "model/dbn/floor_limits.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -58,6 +59,21 @@ bool push_apart(const Frame* before, Frame roots, double min_distance) {
   return moved;
 }
 
+void keep_inside(Frame roots, const FloorArea& area) {
+  for (int64_t d = 0; d < roots.size(0); ++d) {
+    roots[d][0] = std::clamp(roots[d][0], area.x_min, area.x_max);
+    roots[d][1] = std::clamp(roots[d][1], area.y_min, area.y_max);
+  }
+}
+
+// Spacing and area together: the area's edge can bring a pushed pair back too close.
+void space_out(const Frame* before, Frame roots, const FloorLimits& limits) {
+  keep_inside(roots, limits.area);
+  for (int pass = 0; pass < kSpacingPasses && push_apart(before, roots, limits.min_distance); ++pass) {
+    keep_inside(roots, limits.area);
+  }
+}
+
 }  // namespace
 
 torch::Tensor keep_within_limits(const torch::Tensor& paths, int64_t fixed, const FloorLimits& limits) {
@@ -70,9 +86,7 @@ torch::Tensor keep_within_limits(const torch::Tensor& paths, int64_t fixed, cons
     for (int64_t t = fixed; t < out.size(1); ++t) {
       const Frame before = o[b][std::max<int64_t>(t - 1, 0)];
       if (t >= 1) limit_speed(before, o[b][t], limits);
-      for (int pass = 0; pass < kSpacingPasses && push_apart(t >= 1 ? &before : nullptr, o[b][t], limits.min_distance);
-           ++pass) {
-      }
+      space_out(t >= 1 ? &before : nullptr, o[b][t], limits);
     }
   }
   return out.permute({0, 2, 1, 3}).contiguous().to(paths.options());

@@ -54,6 +54,17 @@ motion::Normalizer floor_normalizer(const motion::Normalizer& normalizer) {
               " features; expected 2 (x, y) or " + std::to_string(motion::kFrameDim) + " (motion frames)");
 }
 
+// The part of `area` inside the normalizer's range (its [-1, 1] in metres).
+FloorArea within_training_range(FloorArea area, const motion::Normalizer& xy) {
+  const auto corners = xy.unnormalize_unclipped(torch::tensor({-1.0, -1.0, 1.0, 1.0}, torch::kFloat64).view({2, 2}));
+  const auto low = std::get<0>(corners.min(0)), high = std::get<0>(corners.max(0));
+  area.x_min = std::max(area.x_min, low[0].item<double>());
+  area.x_max = std::min(area.x_max, high[0].item<double>());
+  area.y_min = std::max(area.y_min, low[1].item<double>());
+  area.y_max = std::min(area.y_max, high[1].item<double>());
+  return area;
+}
+
 }  // namespace
 
 torch::Tensor roll_out(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
@@ -103,20 +114,18 @@ torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tens
   if (limits != nullptr && normalizer == nullptr) throw Error("DBN generation: floor limits need the normalizer");
   if (normalizer == nullptr) return smooth_trajectories(roll_out(model, seed, music, frames), model->config());
   const motion::Normalizer xy = floor_normalizer(*normalizer);
-  ChunkCorrection within_limits;
-  FloorLimits rollout_limits;
-  if (limits != nullptr) {
-    rollout_limits = *limits;
-    rollout_limits.min_distance += limits->rollout_margin;
-    within_limits = [&](const torch::Tensor& before, const torch::Tensor& chunk) {
-      const auto metres =
-          keep_within_limits(xy.unnormalize_unclipped(torch::cat({before, chunk}, 2)), before.size(2), rollout_limits);
-      return xy.normalize_unclipped(metres.narrow(2, before.size(2), chunk.size(2)));
-    };
-  }
-  const auto metres = xy.unnormalize(smooth_trajectories(roll_out(model, seed, music, frames, within_limits),
-                                                         model->config()));
-  return limits != nullptr ? keep_within_limits(metres, 0, *limits) : metres;
+  if (limits == nullptr) return xy.unnormalize(smooth_trajectories(roll_out(model, seed, music, frames), model->config()));
+  FloorLimits final_limits = *limits;
+  final_limits.area = within_training_range(limits->area, xy);
+  FloorLimits rollout_limits = final_limits;
+  rollout_limits.min_distance += limits->rollout_margin;
+  const ChunkCorrection within_limits = [&](const torch::Tensor& before, const torch::Tensor& chunk) {
+    const auto metres =
+        keep_within_limits(xy.unnormalize_unclipped(torch::cat({before, chunk}, 2)), before.size(2), rollout_limits);
+    return xy.normalize_unclipped(metres.narrow(2, before.size(2), chunk.size(2)));
+  };
+  const auto smoothed = smooth_trajectories(roll_out(model, seed, music, frames, within_limits), model->config());
+  return keep_within_limits(xy.unnormalize_unclipped(smoothed), 0, final_limits);
 }
 
 }  // namespace troupe::dbn

@@ -36,7 +36,8 @@ torch::Tensor smooth_trajectories(const torch::Tensor& trajectories, const DbnCo
 // roll_out, then smoothing, then (if `normalizer` is non-null) un-normalization. The normalizer
 // is either the 2-feature (x, y) one or the 151-d motion one (its root x, y features are used).
 // With `limits` (which need the normalizer, for metres), every chunk is held to them before it
-// is fed back, and the smoothed result once more.
+// is fed back, and the smoothed result once more, their area narrowed to the normalizer's
+// range (the roots stay where un-normalizing is exact).
 torch::Tensor generate_trajectories(DanceBeatNavigator& model, const torch::Tensor& seed, const torch::Tensor& music,
                                     int64_t frames, const motion::Normalizer* normalizer = nullptr,
                                     const FloorLimits* limits = nullptr);

@@ -80,6 +80,23 @@ TEST(FloorLimits, FixedFramesAreKeptAndBadShapesRefused) {
   EXPECT_THROW(keep_within_limits(paths, 11, FloorLimits{}), Error);
 }
 
+// One root walks out of the area and is held at its edge; a pair pressed against the edge
+// still ends min_distance apart, along the edge-free side, inside the area.
+TEST(FloorLimits, RootsStayInTheAreaAndPairsAgainstItsEdgeKeepTheirDistance) {
+  FloorLimits limits;
+  limits.min_distance = 1.0;
+  limits.area = {-2.0, 2.0, -1.0, 1.0};
+  const auto leaving = keep_within_limits(straight_paths({{0.0, 0.0}}, {{2.0, 0.0}}, 60), 0, limits);
+  EXPECT_NEAR(leaving[0][0][59][0].item<double>(), 2.0, 1e-12);  // it would be at 3.93 m
+  EXPECT_NEAR(leaving[0][0][30][0].item<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(leaving[0][0][15][0].item<double>(), 1.0, 1e-12);  // on its way, untouched
+
+  const auto pressed = keep_within_limits(straight_paths({{1.5, 0.5}, {1.9, 0.5}}, {{0.0, 0.0}, {0.0, 0.0}}, 2), 0, limits);
+  EXPECT_GE(pair_distance(pressed, 0, 1).min().item<double>(), 1.0 - 1e-9);
+  EXPECT_LE(pressed.select(-1, 0).max().item<double>(), 2.0);
+  EXPECT_NEAR(pressed[0][1][1][0].item<double>(), 2.0, 1e-12);
+}
+
 TEST(RollOutCorrection, EveryChunkIsCorrectedBeforeItIsFedBack) {
   auto model = tiny_model();
   const auto& c = model->config();
@@ -110,6 +127,26 @@ TEST(GenerateTrajectories, WithLimitsTheMetresKeepToThem) {
     }
   }
   EXPECT_THROW(generate_trajectories(model, formation, music, 20, nullptr, &limits), Error) << "limits need metres";
+}
+
+// Beyond the normalizer's range un-normalizing clips, and roots clipped onto one edge would
+// collapse together: with limits, the roots keep inside the range and apart.
+TEST(GenerateTrajectories, WithLimitsTheRootsKeepInsideTheTrainingRangeAndApart) {
+  auto model = tiny_model();
+  const auto& c = model->config();
+  const auto xy = motion::Normalizer::fit(torch::tensor({{-1.0, -0.5}, {1.0, 0.5}}));  // a 2 x 1 m range
+  const auto formation = torch::tensor({{{-0.6, 0.0}, {0.0, 0.0}, {0.6, 0.0}}});
+  FloorLimits limits;
+  limits.min_distance = 0.6;
+  const auto metres = generate_trajectories(model, formation, random_music(1, 6 * c.window, c), 6 * c.window, &xy, &limits);
+  const double float32_slack = 1e-5;
+  EXPECT_LE(metres.select(-1, 0).abs().max().item<double>(), 1.0 + float32_slack);
+  EXPECT_LE(metres.select(-1, 1).abs().max().item<double>(), 0.5 + float32_slack);
+  for (int64_t a = 0; a < 3; ++a) {
+    for (int64_t b = a + 1; b < 3; ++b) {
+      EXPECT_GE(pair_distance(metres, a, b).min().item<double>(), 0.6 - float32_slack);
+    }
+  }
 }
 
 }  // namespace
