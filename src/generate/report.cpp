@@ -70,6 +70,7 @@ json dance_report(const Dance& dance, const ReportContext& context) {
   return {{"song", context.song},
           {"model", context.model_id},
           {"seed", context.seed},
+          {"sampling", {{"steps", context.sampling_steps}, {"guidance_weight", context.guidance_weight}}},
           {"dancers", dance.poses.size(0)},
           {"frames", dance.frames()},
           {"fps", kFps},

@@ -18,6 +18,8 @@ struct ReportContext {
   double close_distance = 0.5;       // metres between roots
   std::vector<int64_t> beat_frames;  // the song's beats at 30 fps
   std::map<std::string, double> seconds;  // wall time per stage, including the pipeline's
+  int64_t sampling_steps = 0;             // DDIM steps per window
+  double guidance_weight = 0;             // classifier-free guidance
 };
 
 nlohmann::json dance_report(const Dance& dance, const ReportContext& context);

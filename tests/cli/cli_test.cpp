@@ -8,6 +8,7 @@
 
 #include "common/run_troupe.h"
 #include "core/npy.h"
+#include "core/npz.h"
 
 namespace {
 
@@ -273,6 +274,15 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   const auto report = nlohmann::json::parse(r.output);
   EXPECT_EQ(report["model"].get<std::string>(), "tiny-test");
   EXPECT_EQ(report["frames"].get<int>(), 180);
+  EXPECT_EQ(report["sampling"]["steps"].get<int>(), 2);
+  EXPECT_EQ(report["sampling"]["guidance_weight"].get<double>(), 2.0);
+  // Another guidance weight, the same seed: another dance.
+  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --guidance 0.5 --no-blend --model " +
+                 in("model") + " --out " + in("dance-w05") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["sampling"]["guidance_weight"].get<double>(), 0.5);
+  EXPECT_NE(troupe::read_npz(in("dance/motion.npz")).array("poses").data,
+            troupe::read_npz(in("dance-w05/motion.npz")).array("poses").data);
   // The paper's fixed-count Fusion Projection, trained on the train split's one group (2 dancers).
   r = run_troupe("generate " + song + " --dancers 3 --model " + in("model") + " --out " + in("dance3"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
