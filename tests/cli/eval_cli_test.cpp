@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "common/box_body.h"
@@ -151,6 +152,27 @@ TEST_F(EvalCli, TablesShowOneRowPerDancerCountAndTheConstants) {
                            "\n3 dancers ", "protocol constants:", "  clips.chunk_frames = 150\n",
                            "  extras.close_distance = 0.55\n"})
     EXPECT_TRUE(contains(r.output, part)) << part << "\n" << r.output;
+}
+
+// Joints thrown metres about every frame are a million or more from the data: such cells are
+// written in powers of ten, and every row of the table keeps the header's width.
+TEST_F(EvalCli, HugeDistancesKeepTheTableAligned) {
+  const auto wild = outputs_of_dataset("wild", 3.0);
+  const auto r = run_troupe("--threads 1 eval --generated " + wild + " --reference " + dataset() + kWholeDataset);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "e+")) << r.output;
+  std::istringstream lines(r.output);
+  std::string line;
+  size_t header_width = 0, rows = 0;
+  while (std::getline(lines, line)) {
+    if (contains(line, "FID_k")) header_width = line.size();
+    if (header_width > 0 && (line.rfind("all ", 0) == 0 || contains(line, " dancers "))) {
+      EXPECT_EQ(line.size(), header_width) << line;
+      ++rows;
+    }
+    if (header_width > 0 && line.empty()) break;  // the first table only
+  }
+  EXPECT_EQ(rows, 3u) << r.output;  // all, 2 dancers, 3 dancers
 }
 
 TEST_F(EvalCli, WithoutAReferenceScoresWhatNeedsNoGroundTruth) {

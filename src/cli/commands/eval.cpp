@@ -46,13 +46,19 @@ const std::vector<Column> kReferenceFreeColumns = {{"MMC", "/mmc"}, {"PFC", "/pf
                                                    {"TIF", "/tif/unordered_pairs_per_frame"}};
 constexpr int kLabelWidth = 14, kCellWidth = 10;
 
-// A metric with nothing to score (no music, no requested trajectory, one dancer) shows '-'.
+// A metric with nothing to score (no music, no requested trajectory, one dancer) shows '-';
+// one of a million or more (a distance from a singular covariance) in powers of ten, so that
+// the columns stay aligned.
 void print_cell(const nlohmann::json& value) {
   std::cout << std::setw(kCellWidth);
   if (value.is_number()) {
     // Rounded first, so that a distance of -1e-12 (identical sets) shows as 0.000, not -0.000.
     const double shown = std::round(value.get<double>() * 1000.0) / 1000.0;
-    std::cout << std::fixed << std::setprecision(3) << (shown == 0.0 ? 0.0 : shown);
+    if (std::abs(shown) >= 1e6) {
+      std::cout << std::scientific << std::setprecision(2) << shown;
+    } else {
+      std::cout << std::fixed << std::setprecision(3) << (shown == 0.0 ? 0.0 : shown);
+    }
   } else {
     std::cout << "-";
   }
