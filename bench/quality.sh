@@ -32,7 +32,8 @@ WORK=${WORK:-/tmp/troupe-quality}
 COUNTS=(2 3 4 5 6)
 MUSIC_DIR=/usr/share/games/wesnoth/1.16/data/core/music
 troupe() { "$BIN" --quiet --threads "$THREADS" "$@"; }
-model_options=(${MODEL:+--model "$MODEL"} ${GENERATE_OPTIONS:-})
+# --no-blend: the Blender exports are an export of the finished dance, not what is measured.
+generate_options=(--no-blend ${MODEL:+--model "$MODEL"} ${GENERATE_OPTIONS:-})
 
 for way in $WAYS; do
   case $way in dbn | dbn-raw | plan) ;; *) echo "WAYS: unknown way '$way' (dbn, dbn-raw, plan)" >&2 && exit 2 ;; esac
@@ -58,7 +59,7 @@ dance_heldout() {
     local name index
     name=$(basename "$song" .wav)
     index=$((10#$(echo "$name" | sed -E 's/^synth-s[0-9]+-([0-9]+)_.*/\1/')))
-    troupe generate "$song" --dancers "${COUNTS[$((index % ${#COUNTS[@]}))]}" "${model_options[@]}" "$@" \
+    troupe generate "$song" --dancers "${COUNTS[$((index % ${#COUNTS[@]}))]}" "${generate_options[@]}" "$@" \
       --out "$WORK/$way/$name" > /dev/null
   done
   echo "$way: $(awk "BEGIN {printf \"%.1f\", $(date +%s.%N) - $start}") s to dance $SONGS songs of $SONG_SECONDS s" \
@@ -92,7 +93,7 @@ if [ ! -d "$MUSIC_DIR" ]; then
 fi
 start=$(date +%s.%N)
 for track in $REAL; do
-  troupe generate "$MUSIC_DIR/$track.ogg" --dancers "$REAL_DANCERS" "${model_options[@]}" --out "$WORK/real/$track" \
+  troupe generate "$MUSIC_DIR/$track.ogg" --dancers "$REAL_DANCERS" "${generate_options[@]}" --out "$WORK/real/$track" \
     > /dev/null
 done
 echo
