@@ -106,16 +106,6 @@ const Codec& find_codec(const std::string& descr, const std::string& name) {
   fail_file(name, "unsupported npy dtype '" + descr + "' (need little-endian float, int or bool)");
 }
 
-// Bytes the data of `shape` takes, refusing shapes whose size overflows (hostile headers).
-size_t data_size(const std::string& descr, const std::vector<size_t>& shape, const std::string& name) {
-  size_t bytes = find_codec(descr, name).size;
-  for (size_t d : shape) {
-    if (d != 0 && bytes > std::numeric_limits<size_t>::max() / d) fail_file(name, "npy shape is too large");
-    bytes *= d;
-  }
-  return bytes;
-}
-
 // Reorders Fortran (column-major) data into C order.
 std::vector<double> fortran_to_c(const std::vector<double>& f, const std::vector<size_t>& shape) {
   std::vector<double> c(f.size());
@@ -136,7 +126,7 @@ std::vector<double> fortran_to_c(const std::vector<double>& f, const std::vector
   return c;
 }
 
-// `src` must hold data_size(descr, shape) bytes.
+// `src` must hold npy_data_size(descr, shape) bytes.
 NpyArray decode(const std::string& descr, const std::vector<size_t>& shape, bool fortran_order, const char* src,
                 const std::string& name) {
   NpyArray arr;
@@ -171,9 +161,18 @@ NpyHeader parse_npy_header(const std::string& bytes, const std::string& name) {
 
 size_t npy_element_size(const std::string& descr, const std::string& name) { return find_codec(descr, name).size; }
 
+size_t npy_data_size(const std::string& descr, const std::vector<size_t>& shape, const std::string& name) {
+  size_t bytes = find_codec(descr, name).size;
+  for (size_t d : shape) {
+    if (d != 0 && bytes > std::numeric_limits<size_t>::max() / d) fail_file(name, "npy shape is too large");
+    bytes *= d;
+  }
+  return bytes;
+}
+
 NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   const NpyHeader h = parse_npy_header(bytes, name);
-  const size_t needed = data_size(h.descr, h.shape, name);
+  const size_t needed = npy_data_size(h.descr, h.shape, name);
   const size_t available = bytes.size() - h.data_offset;
   if (available < needed)
     fail_file(name, "truncated npy data: expected " + std::to_string(needed) + " bytes, found " +
@@ -183,7 +182,7 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
 
 NpyArray decode_npy_data(const std::string& descr, const std::vector<size_t>& shape, bool fortran_order,
                          const std::string& raw, const std::string& name) {
-  const size_t needed = data_size(descr, shape, name);
+  const size_t needed = npy_data_size(descr, shape, name);
   if (raw.size() != needed)
     fail_file(name, "array data has " + std::to_string(raw.size()) + " bytes, but its shape and dtype '" + descr +
                         "' need " + std::to_string(needed));
@@ -204,12 +203,14 @@ std::string encode_npy_data(const NpyArray& array) {
   return raw;
 }
 
-NpyArray read_npy(const std::string& path) {
+NpyArray read_npy(const std::string& path) try {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail_file(path, "cannot open (missing or unreadable)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return parse_npy(buffer.str(), path);
+} catch (const std::bad_alloc&) {
+  fail_file(path, "out of memory reading it");
 }
 
 std::string npy_bytes(const std::string& descr, const std::vector<size_t>& shape, const std::string& data) {

@@ -41,6 +41,9 @@ NpyHeader parse_npy_header(const std::string& bytes, const std::string& name);
 
 // Bytes per element of a supported dtype; throws Error naming `name` otherwise.
 size_t npy_element_size(const std::string& descr, const std::string& name);
+// Bytes the data of `shape` takes in dtype `descr`; throws Error naming `name` for an unsupported
+// dtype or a shape whose size overflows (a hostile header).
+size_t npy_data_size(const std::string& descr, const std::vector<size_t>& shape, const std::string& name);
 // Decodes raw elements of dtype `descr` laid out in `shape` (column-major if `fortran_order`).
 // `raw` must hold exactly the bytes the shape needs; throws Error naming `name` otherwise.
 NpyArray decode_npy_data(const std::string& descr, const std::vector<size_t>& shape, bool fortran_order,

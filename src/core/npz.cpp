@@ -7,12 +7,15 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe {
 namespace {
 
 constexpr char kNpySuffix[] = ".npy";
 constexpr size_t kReadChunk = size_t{1} << 20;
+// A member's first read: room for any header NumPy writes (it refuses ones past 10,000 bytes).
+constexpr size_t kMaxHeaderBytes = size_t{1} << 16;
 
 struct ZipDiscard {
   void operator()(zip_t* zip) const { zip_discard(zip); }
@@ -83,16 +86,18 @@ std::vector<uint32_t> utf8_code_points(const std::string& utf8, const std::strin
   return cps;
 }
 
-// A 0-d '<U<n>' member: n UTF-32LE code units, NUL-padded.
+// The code units of a '<U<n>' dtype (n UTF-32 units).
+size_t unicode_units(const NpyHeader& header, const std::string& where) {
+  const std::string digits = header.descr.substr(2);
+  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+    fail_file(where, "malformed unicode dtype " + quote(header.descr));
+  return std::stoul(digits);
+}
+
+// A 0-d '<U<n>' member: n UTF-32LE code units, NUL-padded; `bytes` holds all of them.
 std::string decode_unicode_scalar(const NpyHeader& header, const std::string& bytes, const std::string& where) {
   if (!header.shape.empty()) fail_file(where, "string arrays are not supported, only single strings");
-  size_t units = 0;
-  try {
-    units = std::stoul(header.descr.substr(2));
-  } catch (const std::exception&) {
-    fail_file(where, "malformed unicode dtype '" + header.descr + "'");
-  }
-  if ((bytes.size() - header.data_offset) / 4 < units) fail_file(where, "truncated npy data");
+  const size_t units = unicode_units(header, where);
   std::vector<uint32_t> cps(units);
   for (size_t i = 0; i < units; ++i) {
     const auto* unit = reinterpret_cast<const unsigned char*>(bytes.data() + header.data_offset + 4 * i);
@@ -107,26 +112,55 @@ std::string decode_unicode_scalar(const NpyHeader& header, const std::string& by
   return utf8;
 }
 
-void read_member_into(zip_t* zip, zip_uint64_t index, const std::string& path, Npz& npz) {
+// Appends up to `count` more bytes of the member to `bytes`; returns false at its end.
+bool read_more(zip_file_t* file, size_t count, std::string& bytes, const std::string& where) {
+  while (count > 0) {
+    const size_t old = bytes.size();
+    const size_t chunk = std::min(count, kReadChunk);
+    bytes.resize(old + chunk);
+    const zip_int64_t got = zip_fread(file, &bytes[old], chunk);
+    if (got < 0) fail_file(where, std::string("cannot read: ") + zip_file_strerror(file));
+    bytes.resize(old + static_cast<size_t>(got));
+    if (got == 0) return false;
+    count -= static_cast<size_t>(got);
+  }
+  return true;
+}
+
+// Reads one member, its header first: the data it declares must fit what is left of `budget`
+// and the size the zip directory declares, so a member that would inflate to gigabytes is
+// refused before it is inflated, and no more than one byte past the data the header needs is
+// ever inflated.
+void read_member_into(zip_t* zip, zip_uint64_t index, const std::string& path, size_t& budget, Npz& npz) {
   const char* raw_name = zip_get_name(zip, index, 0);
   if (raw_name == nullptr) fail_file(path, std::string("unreadable member name: ") + zip_strerror(zip));
   std::string name = raw_name;
-  const std::string where = path + " member " + name;
+  const std::string where = path + " member " + quote(name);
   ZipMember file(zip_fopen_index(zip, index, 0));
   if (!file) fail_file(where, std::string("cannot open: ") + zip_strerror(zip));
-  // Read by chunks rather than trusting the directory's size, which a corrupt archive can inflate.
   std::string bytes;
-  for (;;) {
-    const size_t old = bytes.size();
-    bytes.resize(old + kReadChunk);
-    const zip_int64_t got = zip_fread(file.get(), &bytes[old], kReadChunk);
-    if (got < 0) fail_file(where, std::string("cannot read: ") + zip_file_strerror(file.get()));
-    bytes.resize(old + static_cast<size_t>(got));
-    if (got == 0) break;
-  }
-  if (ends_with(name, kNpySuffix)) name.resize(name.size() - (sizeof(kNpySuffix) - 1));
+  read_more(file.get(), kMaxHeaderBytes, bytes, where);
   const NpyHeader header = parse_npy_header(bytes, where);
-  if (header.descr.rfind("<U", 0) == 0)
+  const bool is_string = header.descr.rfind("<U", 0) == 0;
+  const size_t data_bytes = is_string ? 4 * unicode_units(header, where) : npy_data_size(header.descr, header.shape, where);
+  if (data_bytes > budget)
+    fail_file(where, "its npy header declares " + std::to_string(data_bytes) + " bytes of data, more than the " +
+                         std::to_string(budget) + " this archive may still hold");
+  const size_t needed = header.data_offset + data_bytes;
+  zip_stat_t stat;
+  if (zip_stat_index(zip, index, 0, &stat) == 0 && (stat.valid & ZIP_STAT_SIZE) && stat.size < needed)
+    fail_file(where, "truncated npy data: the zip declares " + std::to_string(stat.size) + " bytes, its header needs " +
+                         std::to_string(needed));
+  if (bytes.size() < needed) read_more(file.get(), needed - bytes.size(), bytes, where);
+  if (bytes.size() < needed)
+    fail_file(where, "truncated npy data: expected " + std::to_string(needed) + " bytes, found " +
+                         std::to_string(bytes.size()));
+  // The member must end here: reading to its end is also what makes libzip check its CRC.
+  if (bytes.size() > needed || read_more(file.get(), 1, bytes, where))
+    fail_file(where, "holds more bytes than its npy header declares (" + std::to_string(needed) + ")");
+  budget -= data_bytes;
+  if (ends_with(name, kNpySuffix)) name.resize(name.size() - (sizeof(kNpySuffix) - 1));
+  if (is_string)
     npz.strings[name] = decode_unicode_scalar(header, bytes, where);
   else
     npz.arrays[name] = parse_npy(bytes, where);
@@ -146,14 +180,20 @@ const std::string& Npz::string(const std::string& name) const {
   return it->second;
 }
 
-Npz read_npz(const std::string& path) {
+Npz read_npz(const std::string& path, size_t max_bytes) {
   int code = 0;
   ZipArchive zip(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code));
   if (!zip) fail_file(path, "cannot open as .npz: " + zip_error_text(code));
   Npz npz;
   npz.path = path;
+  size_t budget = max_bytes;
   const zip_int64_t count = zip_get_num_entries(zip.get(), 0);
-  for (zip_int64_t i = 0; i < count; ++i) read_member_into(zip.get(), static_cast<zip_uint64_t>(i), path, npz);
+  try {
+    for (zip_int64_t i = 0; i < count; ++i)
+      read_member_into(zip.get(), static_cast<zip_uint64_t>(i), path, budget, npz);
+  } catch (const std::bad_alloc&) {
+    fail_file(path, "out of memory reading its arrays (" + std::to_string(max_bytes - budget) + " bytes read)");
+  }
   return npz;
 }
 

@@ -23,9 +23,15 @@ struct Npz {
   const std::string& string(const std::string& name) const;
 };
 
+// The array data an archive may hold in all by default (the members' shapes times their element
+// sizes): above the 835 MB of a 12-minute motion.npz of 64 dancers, and a bound on what a hostile
+// file can cost.
+constexpr size_t kNpzMaxBytes = size_t{1} << 30;
+
 // Reads any archive np.savez or np.savez_compressed writes; throws Error naming `path` on a
-// missing file, a broken zip or a member that is not a supported .npy.
-Npz read_npz(const std::string& path);
+// missing file, a broken zip, a member that is not a supported .npy, more than `max_bytes` of
+// array data (checked against each member's header before it is inflated) or memory running out.
+Npz read_npz(const std::string& path, size_t max_bytes = kNpzMaxBytes);
 
 // Collects members, then writes an uncompressed archive that np.load reads.
 class NpzWriter {

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
+#include "common/zip_members.h"
 #include "core/error.h"
 #include "io_test_util.h"
 
@@ -16,6 +18,7 @@ using troupe::testing::ramp;
 using troupe::testing::read_bytes;
 using troupe::testing::temp_path;
 using Shape = std::vector<size_t>;
+using troupe::testing::write_zip;
 
 void expect_array(const Npz& npz, const std::string& name, const Shape& shape, const std::string& dtype,
                   const std::vector<double>& values) {
@@ -164,6 +167,67 @@ TEST(NpzRead, MissingMembersAreErrorsNamingThem) {
     EXPECT_NE(std::string(e.what()).find("motion_savez.npz"), std::string::npos) << e.what();
   }
   EXPECT_THROW(npz.string("poses"), Error);  // an array, not a string
+}
+
+// The message of the Error `read` throws, or "" when it reads.
+std::string read_error(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A zip bomb: 4 MiB of zeros deflate to a few kilobytes. With a 1 MiB budget the member is refused
+// from its header alone, naming the file, the member and both sizes; with room it reads.
+TEST(NpzLimits, AMemberLargerThanTheBudgetIsRefusedFromItsHeader) {
+  const std::string path = temp_path("bomb.npz");
+  const size_t floats = size_t{1} << 20;
+  write_zip(path, {{"poses.npy", npy_bytes("<f4", {floats}, std::string(4 * floats, '\0'))}}, true);
+  ASSERT_LT(std::filesystem::file_size(path), 64u << 10);
+  const std::string refused = read_error([&] { read_npz(path, size_t{1} << 20); });
+  EXPECT_NE(refused.find(path + " member \"poses.npy\""), std::string::npos) << refused;
+  EXPECT_NE(refused.find("declares 4194304 bytes of data, more than the 1048576"), std::string::npos) << refused;
+  EXPECT_EQ(read_npz(path, 4 * floats).array("poses").size(), floats);
+  std::filesystem::remove(path);
+}
+
+// The budget is for the whole archive: two members that fit one by one may not fit together.
+TEST(NpzLimits, TheBudgetCountsEveryMember) {
+  const std::string path = temp_path("two.npz");
+  const std::string member = npy_bytes("<f8", {100}, std::string(800, '\0'));
+  write_zip(path, {{"a.npy", member}, {"b.npy", member}}, false);
+  EXPECT_EQ(read_error([&] { read_npz(path, 1600); }), "");
+  const std::string refused = read_error([&] { read_npz(path, 1599); });
+  EXPECT_NE(refused.find("member \"b.npy\": its npy header declares 800 bytes of data, more than the 799"),
+            std::string::npos)
+      << refused;
+  std::filesystem::remove(path);
+}
+
+// A header that claims more than the zip says the member holds is refused without inflating,
+// and so is data running on past what the header declares (a bomb behind a small header).
+TEST(NpzLimits, HeaderAndMemberSizesMustAgree) {
+  const std::string path = temp_path("sizes.npz");
+  write_zip(path, {{"poses.npy", npy_bytes("<f4", {1000}, std::string(10, '\0'))}}, true);
+  const std::string short_data = read_error([&] { read_npz(path); });
+  EXPECT_NE(short_data.find("truncated npy data: the zip declares"), std::string::npos) << short_data;
+  write_zip(path, {{"poses.npy", npy_bytes("<f4", {2}, std::string(size_t{16} << 20, '\0'))}}, true);
+  const std::string long_data = read_error([&] { read_npz(path); });
+  EXPECT_NE(long_data.find(path + " member \"poses.npy\": holds more bytes than its npy header declares"),
+            std::string::npos)
+      << long_data;
+  std::filesystem::remove(path);
+}
+
+// A shape whose byte count overflows 64 bits is refused, not wrapped to a small allocation.
+TEST(NpzLimits, AnOverflowingShapeIsRefused) {
+  const std::string path = temp_path("overflow.npz");
+  write_zip(path, {{"poses.npy", npy_bytes("<f8", {size_t{1} << 40, size_t{1} << 30}, "")}}, false);
+  const std::string refused = read_error([&] { read_npz(path); });
+  EXPECT_NE(refused.find("npy shape is too large"), std::string::npos) << refused;
+  std::filesystem::remove(path);
 }
 
 }  // namespace
