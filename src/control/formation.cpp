@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe::control {
 namespace {
@@ -180,12 +181,12 @@ const std::vector<std::string>& preset_names() {
 }
 
 Formation preset_formation(const std::string& name, int dancers, double spacing) {
-  if (dancers < 1) throw Error("formation \"" + name + "\": needs at least 1 dancer, got " + std::to_string(dancers));
-  if (!(spacing > 0)) throw Error("formation \"" + name + "\": spacing must be positive");
+  if (dancers < 1) throw Error("formation " + quote(name) + ": needs at least 1 dancer, got " + std::to_string(dancers));
+  if (!(spacing > 0)) throw Error("formation " + quote(name) + ": spacing must be positive");
   for (const auto& [preset, build] : presets()) {
     if (preset == name) return centre_on_origin(build(dancers, spacing));
   }
-  throw Error("unknown formation \"" + name + "\" (valid: " + joined_names() + ")");
+  throw Error("unknown formation " + quote(name) + " (valid: " + joined_names() + ")");
 }
 
 double distance(const Point& a, const Point& b) { return std::hypot(a.x - b.x, a.y - b.y); }

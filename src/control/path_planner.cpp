@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe::control {
 namespace {
@@ -597,7 +598,8 @@ std::vector<int> minimum_cost_assignment(const std::vector<std::vector<double>>&
 
 Trajectories plan_paths(const std::vector<Keyframe>& keys, const std::vector<SwapEvent>& swaps, int frames,
                         const PlannerOptions& options) {
-  if (!(options.fps > 0) || frames < 0) throw Error("path planner: needs fps > 0 and frames >= 0");
+  check_fps("path planner", options.fps);
+  if (frames < 0) throw Error("path planner: needs frames >= 0");
   check_keyframes(keys, options);
   check_swaps(swaps, keys);
   return PathPlanner(keys, swaps, options).run(frames);

@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe::control {
 namespace {
@@ -17,9 +16,24 @@ using nlohmann::json;
 
 constexpr double kTolerance = 1e-9;
 
+// What a plan may ask for, checked as it is read so that a hostile or mistyped value is refused
+// with the plan's name rather than deep in the planner (or, for a negative distance, not at all).
+// A keyframe on every beat of a 12-minute song at 200 BPM is 2,400; the caps leave room for that.
+constexpr size_t kMaxKeyframes = 5000;
+constexpr size_t kMaxSwaps = 5000;
+constexpr double kMaxSpeed = 10;  // m/s: faster than any dancer runs
+// Plan files are a few kilobytes; this leaves room for thousands of keyframes and no more.
+constexpr size_t kMaxPlanBytes = size_t{8} << 20;
+
 std::string seconds(double t) {
   char text[64];
   std::snprintf(text, sizeof text, "%.2f s", t);
+  return text;
+}
+
+std::string number(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g", value);
   return text;
 }
 
@@ -32,19 +46,25 @@ class PlanReader {
   FormationPlan read(const json& root) {
     if (!root.is_object()) fail("plan", "must be a JSON object");
     check_fields(root, {"spacing", "min_distance", "max_speed", "transition", "keyframes", "swaps"}, "plan");
-    spacing_ = optional_number(root, "spacing", "plan", 1.0);
-    default_transition_ = root.contains("transition") ? beats_field(root, "transition", "plan") : grid_.beats_per_bar;
     FormationPlan plan;
+    stage_ = plan.options;
+    spacing_ = optional_number(root, "spacing", "plan", 1.0);
+    check_spacing(spacing_, "plan");
+    default_transition_ = root.contains("transition") ? beats_field(root, "transition", "plan") : grid_.beats_per_bar;
     plan.options.min_distance = optional_number(root, "min_distance", "plan", plan.options.min_distance);
+    check_range(plan.options.min_distance, 0, 2 * stage_.stage_half_depth, "min_distance", "m", "plan");
     plan.options.max_speed = optional_number(root, "max_speed", "plan", plan.options.max_speed);
+    check_range(plan.options.max_speed, 0, kMaxSpeed, "max_speed", "m/s", "plan");
     // Swaps first: they decide who stands where when the keyframes' slots are handed out.
     if (root.contains("swaps")) {
       if (!root["swaps"].is_array()) fail("plan", "\"swaps\" must be an array");
+      check_count(root["swaps"].size(), kMaxSwaps, "swaps");
       for (size_t s = 0; s < root["swaps"].size(); ++s) plan.swaps.push_back(read_swap(root["swaps"][s], s));
     }
     if (!root.contains("keyframes") || !root["keyframes"].is_array() || root["keyframes"].empty()) {
       fail("plan", "needs a non-empty \"keyframes\" array");
     }
+    check_count(root["keyframes"].size(), kMaxKeyframes, "keyframes");
     for (size_t k = 0; k < root["keyframes"].size(); ++k) {
       plan.keyframes.push_back(read_keyframe(root["keyframes"][k], k, plan));
     }
@@ -59,8 +79,33 @@ class PlanReader {
   // Unknown fields are refused so that a misspelt one is not silently ignored.
   void check_fields(const json& object, const std::set<std::string>& allowed, const std::string& where) const {
     for (const auto& item : object.items()) {
-      if (!allowed.count(item.key())) fail(where, "unknown field \"" + item.key() + "\"");
+      if (!allowed.count(item.key())) fail(where, "unknown field " + quote(item.key()));
     }
+  }
+
+  // A distance or speed: more than `low`, at most `high`.
+  void check_range(double value, double low, double high, const std::string& key, const std::string& unit,
+                   const std::string& where) const {
+    if (!(value > low && value <= high))
+      fail(where, "\"" + key + "\" is " + number(value) + " " + unit + ", expected more than " + number(low) +
+                      " and at most " + number(high));
+  }
+
+  // Presets are laid out on the stage, so their spacing is at most its width.
+  void check_spacing(double spacing, const std::string& where) const {
+    check_range(spacing, 0, 2 * stage_.stage_half_width, "spacing", "m", where);
+  }
+
+  void check_count(size_t count, size_t cap, const std::string& key) const {
+    if (count > cap)
+      fail("plan", "has " + std::to_string(count) + " " + key + ", more than the " + std::to_string(cap) + " allowed");
+  }
+
+  // A point of the plan must be on the stage (|x| <= half width, |y| <= half depth).
+  void check_on_stage(const Point& p, const std::string& what, const std::string& where) const {
+    if (std::abs(p.x) <= stage_.stage_half_width && std::abs(p.y) <= stage_.stage_half_depth) return;
+    fail(where, what + " [" + number(p.x) + ", " + number(p.y) + "] is off the stage (|x| <= " +
+                    number(stage_.stage_half_width) + " m, |y| <= " + number(stage_.stage_half_depth) + " m)");
   }
 
   double number_field(const json& object, const std::string& key, const std::string& where) const {
@@ -173,18 +218,23 @@ class PlanReader {
         fail(where, "has " + std::to_string(list.size()) + " positions for " + std::to_string(dancers_) + " dancers");
       }
       Formation given;
-      for (const json& p : list) given.push_back(point_field(p, where));
+      for (size_t d = 0; d < list.size(); ++d) {
+        given.push_back(point_field(list[d], where));
+        check_on_stage(given.back(), "dancer " + std::to_string(d), where);
+      }
       return given;
     }
     if (!value["formation"].is_string()) fail(where, "\"formation\" must be a preset name");
+    const double spacing = optional_number(value, "spacing", where, spacing_);
+    check_spacing(spacing, where);
     Formation preset;
     try {
-      preset = preset_formation(value["formation"].get<std::string>(), dancers_,
-                                optional_number(value, "spacing", where, spacing_));
+      preset = preset_formation(value["formation"].get<std::string>(), dancers_, spacing);
     } catch (const Error& e) {
       fail(where, e.what());
     }
     const Point centre = value.contains("center") ? point_field(value["center"], where) : Point{};
+    check_on_stage(centre, "the center", where);
     for (Point& p : preset) p = {p.x + centre.x, p.y + centre.y};
     if (standing_.empty()) return preset;
     // Whoever is closest takes each slot, so nobody crosses the floor needlessly.
@@ -213,13 +263,16 @@ class PlanReader {
     if (!pair.is_array() || pair.size() != 2 || !pair[0].is_number_integer() || !pair[1].is_number_integer()) {
       fail(where, "needs \"dancers\": [a, b], two dancer indices");
     }
+    for (const json& index : pair) {
+      // Compared at full width, so that 4294967296 is refused rather than wrapped to dancer 0.
+      const bool in_range = index.is_number_unsigned() ? index.get<uint64_t>() < static_cast<uint64_t>(dancers_)
+                                                       : index.get<int64_t>() >= 0 && index.get<int64_t>() < dancers_;
+      if (!in_range)
+        fail(where, "dancer " + index.dump() + " is out of range (" + std::to_string(dancers_) + " dancers)");
+    }
     SwapEvent e;
     e.a = pair[0].get<int>();
     e.b = pair[1].get<int>();
-    for (int d : {e.a, e.b}) {
-      if (d < 0 || d >= dancers_)
-        fail(where, "dancer " + std::to_string(d) + " is out of range (" + std::to_string(dancers_) + " dancers)");
-    }
     if (e.a == e.b) fail(where, "a dancer cannot swap with itself");
     std::tie(e.start, e.end) = swap_window(value, where);
     if (!(e.end > e.start)) fail(where, "must end after it starts");
@@ -248,6 +301,7 @@ class PlanReader {
   std::string source_;
   int dancers_;
   BeatGrid grid_;
+  PlannerOptions stage_;  // the stage the plan's points must be on
   double spacing_ = 1.0;
   double default_transition_ = 4;
   Formation standing_;  // where each dancer stands after the keyframes read so far
@@ -262,18 +316,18 @@ FormationPlan parse_plan(const std::string& json_text, const std::string& source
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw Error(source_name + ": not valid JSON: " + e.what());
+  } catch (const json::exception& e) {  // syntax, and numbers like 1e999 that overflow a double
+    throw Error(source_name + ": not valid JSON: " + clip(e.what()));
   }
-  return PlanReader(source_name, dancers, grid).read(root);
+  FormationPlan plan = PlanReader(source_name, dancers, grid).read(root);
+  plan.source = source_name;
+  return plan;
 }
 
+std::string read_plan_file(const std::string& path) { return read_text_file(path, kMaxPlanBytes, "a formation plan (JSON)"); }
+
 FormationPlan load_plan(const std::string& path, int dancers, const BeatGrid& grid) {
-  std::ifstream in(path);
-  if (!in) fail_file(path, "cannot open");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_plan(text.str(), path, dancers, grid);
+  return parse_plan(read_plan_file(path), path, dancers, grid);
 }
 
 }  // namespace troupe::control

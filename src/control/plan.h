@@ -17,15 +17,20 @@ struct BeatGrid {
 };
 
 struct FormationPlan {
+  std::string source;  // the plan's file (or other name), for the planner's refusals
   std::vector<Keyframe> keyframes;
   std::vector<SwapEvent> swaps;
   PlannerOptions options;  // min_distance and max_speed from the plan, the rest default
 };
 
 // Parses and resolves a plan for `dancers` dancers. Errors are troupe::Error messages that start
-// with source_name and name the keyframe or swap at fault.
+// with source_name and name the keyframe or swap at fault. Values are checked here: distances
+// and speeds positive and bounded, points on the stage, at most 5,000 keyframes and 5,000 swaps.
 FormationPlan parse_plan(const std::string& json_text, const std::string& source_name, int dancers,
                          const BeatGrid& grid);
+
+// The text of a plan file, refusing directories, missing files and files too large to be plans.
+std::string read_plan_file(const std::string& path);
 
 // parse_plan on the contents of a file, with its path as the source name.
 FormationPlan load_plan(const std::string& path, int dancers, const BeatGrid& grid);

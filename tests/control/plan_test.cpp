@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/input.h"
 #include "measure.h"
 
 namespace troupe::control {
@@ -145,6 +146,80 @@ TEST(Plan, ErrorsNameTheSourceAndThePlace) {
   }();
   EXPECT_MENTIONS(no_beats, "p.json: keyframe 0: \"bar\" needs the song's beats");
   EXPECT_THROW(load_plan("/nonexistent/plan.json", 4, song()), Error);
+}
+
+// One keyframe of a line, with `fields` added to the plan's top level.
+std::string plan_with(const std::string& fields) {
+  return R"({"keyframes": [{"time": 0, "formation": "line"}], )" + fields + "}";
+}
+
+TEST(PlanLimits, SpeedsAndDistancesMustBePositiveAndBounded) {
+  EXPECT_MENTIONS(refusal(plan_with(R"("max_speed": 0)")),
+                  "plan.json: plan: \"max_speed\" is 0 m/s, expected more than 0 and at most 10");
+  EXPECT_MENTIONS(refusal(plan_with(R"("max_speed": -2)")), "plan.json: plan: \"max_speed\" is -2 m/s");
+  EXPECT_MENTIONS(refusal(plan_with(R"("min_distance": -0.5)")), "plan.json: plan: \"min_distance\" is -0.5 m");
+  EXPECT_MENTIONS(refusal(plan_with(R"("min_distance": 0)")), "plan.json: plan: \"min_distance\" is 0 m");
+  EXPECT_MENTIONS(refusal(plan_with(R"("spacing": 1e9)")),
+                  "plan.json: plan: \"spacing\" is 1e+09 m, expected more than 0 and at most 12");
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 0, "formation": "line", "spacing": -1}]})"),
+                  "plan.json: keyframe 0 (t=0.00 s): \"spacing\" is -1 m");
+  EXPECT_EQ(refusal(plan_with(R"("max_speed": 10, "min_distance": 0.1, "spacing": 1.5)")), "");
+}
+
+TEST(PlanLimits, PointsMustBeOnTheStage) {
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 0, "formation": "line", "center": [1e30, 0]}]})"),
+                  "plan.json: keyframe 0 (t=0.00 s): the center [1e+30, 0] is off the stage (|x| <= 6 m, |y| <= 4 m)");
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 0, "positions": [[0,0],[1,0],[2,0],[0,1e30]]}]})"),
+                  "plan.json: keyframe 0 (t=0.00 s): dancer 3 [0, 1e+30] is off the stage");
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 0, "positions": [[0,0],[1,0],[2,0],[-6.5,0]]}]})"),
+                  "dancer 3 [-6.5, 0] is off the stage");
+  EXPECT_EQ(refusal(R"({"keyframes": [{"time": 0, "positions": [[-6,-4],[6,4],[-6,4],[6,-4]]}]})"), "");
+}
+
+TEST(PlanLimits, KeyframesAndSwapsAreCapped) {
+  std::string keyframes;
+  for (int k = 0; k < 5001; ++k) keyframes += std::string(k ? "," : "") + R"({"time": 0, "formation": "line"})";
+  EXPECT_MENTIONS(refusal("{\"keyframes\": [" + keyframes + "]}"),
+                  "plan.json: plan: has 5001 keyframes, more than the 5000 allowed");
+  std::string swaps;
+  for (int k = 0; k < 100000; ++k) swaps += std::string(k ? "," : "") + R"({"dancers": [0, 1], "bar": 2})";
+  EXPECT_MENTIONS(refusal(plan_with("\"swaps\": [" + swaps + "]")),
+                  "plan.json: plan: has 100000 swaps, more than the 5000 allowed");
+}
+
+TEST(PlanLimits, ADancerIndexPast32BitsIsNotWrappedIntoRange) {
+  EXPECT_MENTIONS(refusal(plan_with(R"("swaps": [{"dancers": [4294967296, 1], "bar": 2}])")),
+                  "plan.json: swap 0: dancer 4294967296 is out of range (4 dancers)");
+  EXPECT_MENTIONS(refusal(plan_with(R"("swaps": [{"dancers": [0, 18446744073709551615], "bar": 2}])")),
+                  "plan.json: swap 0: dancer 18446744073709551615 is out of range");
+}
+
+// Whatever a plan holds, a message quotes a few dozen characters of it at most.
+TEST(PlanLimits, LongStringsAreQuotedShort) {
+  const std::string huge(8u << 20, 'q');  // the battery used 50 MB; the cut is the same
+  for (const std::string& text :
+       {R"({"keyframes": [{"time": 0, "formation": ")" + huge + "\"}]}", plan_with("\"" + huge + "\": 1"),
+        R"({"keyframes": [{"time": 0, "formation": ")" + huge}) {
+    const std::string message = refusal(text);
+    EXPECT_MENTIONS(message, "plan.json: ");
+    EXPECT_LT(message.size(), 400u) << message.substr(0, 400);
+  }
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 0, "formation": ")" + huge + "\"}]}"),
+                  "unknown formation \"" + std::string(kQuoteChars, 'q') + "...\" (8388608 bytes)");
+}
+
+TEST(PlanLimits, NumbersPastADoubleAreAnErrorNamingThePlan) {
+  EXPECT_MENTIONS(refusal(R"({"keyframes": [{"time": 1e999, "formation": "line"}]})"), "plan.json: not valid JSON");
+}
+
+TEST(PlanFile, ADirectoryIsAnErrorNamingIt) {
+  const std::string dir = ::testing::TempDir();
+  try {
+    load_plan(dir, 4, song());
+    FAIL() << "read a directory as a plan";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": is a directory, expected a formation plan (JSON)");
+  }
 }
 
 }  // namespace
