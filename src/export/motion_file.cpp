@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/input.h"
 #include "core/npz.h"
 #include "data/aioz.h"
 #include "motion/contacts.h"
@@ -47,7 +48,7 @@ void check_motion(const std::string& path, const GroupMotion& m) {
   check_array(path, "trans", m.smpl.trans, {C, T, 3});
   check_array(path, "joints", m.joints, {C, T, J, 3});
   check_array(path, "contacts", m.contacts, {C, T, 4});
-  if (!std::isfinite(m.fps) || m.fps <= 0) fail_file(path, "key 'fps' is " + std::to_string(m.fps) + ", expected > 0");
+  check_fps(path + ": key 'fps'", m.fps);
 }
 
 torch::Tensor to_tensor(const NpyArray& array) {
@@ -82,7 +83,7 @@ GroupMotion group_motion_from_smpl(const motion::SmplMotion& zup, double fps) {
   return GroupMotion{smpl, joints, motion::foot_contacts(joints), fps};
 }
 
-GroupMotion read_group_motion(const std::string& path) {
+GroupMotion read_group_motion(const std::string& path) try {
   const Npz npz = read_npz(path);
   GroupMotion m;
   m.smpl.poses = read_poses(npz);
@@ -91,9 +92,13 @@ GroupMotion read_group_motion(const std::string& path) {
   m.contacts = to_tensor(npz.array("contacts"));
   m.fps = read_fps(npz);
   const std::string& up = npz.string("up");
-  if (up != kUpAxis) fail_file(path, "key 'up' is '" + up + "', expected '" + kUpAxis + "' (Troupe motion is Z-up)");
+  if (up != kUpAxis) fail_file(path, "key 'up' is " + quote(up) + ", expected \"" + kUpAxis + "\" (Troupe motion is Z-up)");
   check_motion(path, m);
   return m;
+} catch (const std::bad_alloc&) {
+  fail_file(path, "out of memory reading the motion");
+} catch (const c10::Error& e) {  // torch's allocator says so this way
+  fail_file(path, "cannot hold the motion in memory: " + clip(e.what_without_backtrace()));
 }
 
 void write_group_motion(const std::string& path, const GroupMotion& m) {

@@ -32,7 +32,8 @@ struct GroupMotion {
 GroupMotion group_motion_from_smpl(const motion::SmplMotion& zup, double fps);
 
 // Throws Error naming `path` and the key for a missing key, a shape that disagrees with the
-// table above, a non-finite value, a non-positive fps or an up axis other than "z".
+// table above, a non-finite value, an fps outside 1 to 1000 (core/input.h), an up axis other
+// than "z", more array data than read_npz allows or memory running out.
 GroupMotion read_group_motion(const std::string& path);
 // Writes atomically; checks `motion` as read_group_motion does, naming `path`.
 void write_group_motion(const std::string& path, const GroupMotion& motion);

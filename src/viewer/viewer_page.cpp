@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input.h"
 #include "viewer/base64.h"
 #include "viewer/palette.h"
 #include "viewer/viewer_template.h"
@@ -101,7 +102,7 @@ size_t fill_slot(std::string& page, std::string_view slot, const std::string& te
 
 void validate(const ViewerScene& scene) {
   if (scene.dancers <= 0 || scene.frames <= 0) fail_scene("needs at least one dancer and one frame");
-  if (!(scene.fps > 0) || !std::isfinite(scene.fps)) fail_scene("fps must be positive");
+  check_fps("viewer scene", scene.fps);
   if (!(scene.min_distance >= 0)) fail_scene("min_distance must be non-negative");
   validate_skeleton(scene);
   const size_t poses = static_cast<size_t>(scene.dancers) * scene.frames;

@@ -1,6 +1,8 @@
 # Exports, each format checked by a reader we did not write (check_exports.py, the Khronos glTF
 # validator, assimp), plus `troupe export` as a user runs it.
-troupe_add_gtest(troupe_export_tests SOURCES export_test.cpp LIBS troupe_export)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)  # the hostile archives (tests/common/zip_members.h)
+troupe_add_gtest(troupe_export_tests SOURCES export_test.cpp LIBS troupe_export PkgConfig::LIBZIP)
 troupe_use_torch(troupe_export_tests)
 target_compile_definitions(troupe_export_tests PRIVATE
   TROUPE_EXPORT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" TROUPE_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools"

@@ -12,6 +12,7 @@
 
 #include "audio/wav_write.h"
 #include "common/run_troupe.h"
+#include "common/zip_members.h"
 #include "core/error.h"
 #include "core/npz.h"
 #include "data/pickle.h"
@@ -294,6 +295,47 @@ TEST(ExportCommand, ExportsAMotionFileAndReportsBadInputInOneLine) {
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_TRUE(contains(bad.output, nan + ": key 'trans' holds a non-finite value")) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
+  fs::remove_all(dir);
+}
+
+// The hostile battery's motion files: each is one line naming the file, exit 1, and no output.
+void expect_export_and_view_refuse(const fs::path& dir, const std::string& motion, const std::string& problem) {
+  const std::string troupe = TROUPE_BINARY;
+  for (const std::string& command : {troupe + " export " + motion + " --to glb --out " + (dir / "out").string(),
+                                     troupe + " view --no-open " + motion}) {
+    const CommandRun r = run_command(command);
+    EXPECT_EQ(r.exit_code, 1) << command << "\n" << r.output;
+    EXPECT_EQ(r.output.rfind("troupe: error: " + motion, 0), 0u) << r.output;
+    EXPECT_TRUE(contains(r.output, problem)) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_FALSE(fs::exists(dir / "viewer.html"));
+}
+
+// A poses.npy whose header declares 1.15 GB, past read_npz's 1 GiB: refused from the header
+// alone, before anything is inflated (the battery's bomb was read in full, then bad_alloc).
+TEST(ExportCommand, AMotionFileDeclaringMoreThanTheLimitIsRefusedUnread) {
+  const fs::path dir = temp_dir("bomb");
+  const std::string bomb = (dir / "motion.npz").string();
+  troupe::testing::write_zip(bomb, {{"poses.npy", npy_bytes("<f4", {1, 4000000, 72}, std::string(1 << 20, '\0'))}}, true);
+  expect_export_and_view_refuse(dir, bomb, "member \"poses.npy\": its npy header declares 1152000000 bytes");
+  fs::remove_all(dir);
+}
+
+// fps 1e-320 made GLB times [0, inf, ...] and BVH "Frame Time: inf"; 1e308 made every time 0.
+TEST(ExportCommand, FrameRatesOutsideOneToAThousandAreRefused) {
+  for (const double fps : {1e-320, 1e308, 0.5, 1001.0}) {
+    const fs::path dir = temp_dir("fps");
+    const std::string motion = write_altered(dir, [&](Npz& npz) { npz.arrays["fps"].data = {fps}; });
+    expect_export_and_view_refuse(dir, motion, "key 'fps': fps is ");
+    fs::remove_all(dir);
+  }
+  GroupMotion fast = dance();
+  fast.fps = 1e308;
+  const fs::path dir = temp_dir("fps_write");
+  expect_error([&] { write_group_motion((dir / "m.npz").string(), fast); }, {"m.npz", "fps is 1e+308, expected 1 to 1000"});
+  EXPECT_FALSE(fs::exists(dir / "m.npz"));
   fs::remove_all(dir);
 }
 
