@@ -2,9 +2,14 @@
 
 #include <sndfile.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <string>
 
 #include "core/error.h"
 
@@ -37,6 +42,72 @@ std::vector<float> read_mono(SNDFILE* file, int channels, const std::string& pat
   return mono;
 }
 
+// libmpg123 (libsndfile's MP3 decoder) writes "Note: Illegal Audio-MPEG-Header ..." and its
+// "[src/libmpg123/...] error: ..." lines straight to stderr, and the handle libsndfile makes for
+// it cannot be told to be quiet. While any decode runs, stderr goes to a scratch file; when the
+// last one ends, stderr comes back and whatever else was written meanwhile (another thread's
+// log line) is passed on, without the decoder's lines. Our own message about the file is the
+// one line the user sees.
+class DecoderChatterFilter {
+ public:
+  DecoderChatterFilter() {
+    std::lock_guard<std::mutex> lock(mutex());
+    State& s = state();
+    if (s.active++ > 0) return;
+    std::fflush(stderr);
+    s.scratch = std::tmpfile();
+    s.saved_fd = s.scratch ? dup(STDERR_FILENO) : -1;
+    if (s.saved_fd < 0 || dup2(fileno(s.scratch), STDERR_FILENO) < 0) restore(s);  // unfiltered, not lost
+  }
+  ~DecoderChatterFilter() {
+    std::lock_guard<std::mutex> lock(mutex());
+    State& s = state();
+    if (--s.active == 0) restore(s);
+  }
+  DecoderChatterFilter(const DecoderChatterFilter&) = delete;
+  DecoderChatterFilter& operator=(const DecoderChatterFilter&) = delete;
+
+ private:
+  struct State {
+    int active = 0;
+    int saved_fd = -1;
+    std::FILE* scratch = nullptr;
+  };
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static State& state() {
+    static State s;
+    return s;
+  }
+  static bool from_decoder(const std::string& line) {
+    return line.rfind("Note: ", 0) == 0 || line.find("libmpg123") != std::string::npos;
+  }
+  // Puts stderr back and passes on what was not the decoder's.
+  static void restore(State& s) {
+    std::fflush(stderr);
+    if (s.saved_fd >= 0) {
+      dup2(s.saved_fd, STDERR_FILENO);
+      close(s.saved_fd);
+      s.saved_fd = -1;
+    }
+    if (!s.scratch) return;
+    std::rewind(s.scratch);
+    char buffer[4096];
+    std::string line;
+    while (std::fgets(buffer, sizeof buffer, s.scratch)) {
+      line += buffer;
+      if (line.back() != '\n' && !std::feof(s.scratch)) continue;  // a line longer than the buffer
+      if (!from_decoder(line)) std::fputs(line.c_str(), stderr);
+      line.clear();
+    }
+    if (!line.empty() && !from_decoder(line)) std::fputs(line.c_str(), stderr);
+    std::fclose(s.scratch);
+    s.scratch = nullptr;
+  }
+};
+
 }  // namespace
 
 Audio decode_file(const std::string& path) {
@@ -45,6 +116,7 @@ Audio decode_file(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) fail_file(path, "no such file");
   if (!std::filesystem::is_regular_file(path, ec)) fail_file(path, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) fail_file(path, "empty file");
+  const DecoderChatterFilter quiet;
   SF_INFO info{};
   SndfileHandle file(sf_open(path.c_str(), SFM_READ, &info));
   if (!file) fail_file(path, "not a decodable audio file (unknown format or corrupt data)");

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include <iostream>
+#include <new>
 #include <thread>
 
 #include "cli/commands.h"
@@ -71,6 +72,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const troupe::Error& e) {
     std::cerr << "troupe: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {  // not a bug: the readers turn it into an Error naming the input where they can
+    std::cerr << "troupe: error: out of memory\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "troupe: internal error: " << e.what() << "\n";

@@ -80,8 +80,12 @@ void check_dancers(const Models& models, int64_t dancers) {
 
 // (C, T, 2) metres from the planner.
 torch::Tensor planned_trajectories(const control::FormationPlan& plan, int64_t dancers, int64_t frames) {
-  const control::Trajectories paths = control::plan_paths(plan.keyframes, plan.swaps, static_cast<int>(frames),
-                                                          plan.options);
+  control::Trajectories paths;
+  try {
+    paths = control::plan_paths(plan.keyframes, plan.swaps, static_cast<int>(frames), plan.options);
+  } catch (const Error& e) {  // the planner names the keyframe or swap; the user needs the file too
+    throw Error(plan.source + ": " + e.what());
+  }
   if (paths.dancers != dancers) throw Error("the formation plan is for another number of dancers");
   auto xy = torch::empty({dancers, frames, 2}, torch::kFloat64);
   auto a = xy.accessor<double, 3>();

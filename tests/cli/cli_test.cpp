@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -189,6 +190,52 @@ TEST(Cli, DemoWritesAFourDancerDanceWithItsReport) {
   for (const char* file : {"exports/dance.blend", "exports/dance.fbx"})
     EXPECT_EQ(std::filesystem::exists(std::filesystem::path(out) / file), blender) << file;
   std::filesystem::remove_all(out);
+}
+
+// The battery of hostile plans: each is refused in one line that starts with the plan's path,
+// and nothing is written.
+TEST(Cli, HostilePlansAreOneLineNamingThePlan) {
+  const auto out = temp_path("troupe_cli_hostile_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const auto plan = temp_path("troupe_cli_hostile_plan_" + std::to_string(::getpid()) + ".json");
+  const auto expect_refused = [&](const std::string& path, const std::string& problem) {
+    const auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 3 --formation " + path + " --out " + out);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(contains(r.output, "troupe: error: " + path + ": ")) << r.output;
+    EXPECT_TRUE(contains(r.output, problem)) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  };
+  const auto write_plan = [&](const std::string& text) { std::ofstream(plan) << text; };
+  write_plan(R"({"max_speed": 0, "keyframes": [{"time": 0, "formation": "line"}]})");
+  expect_refused(plan, "\"max_speed\" is 0 m/s");
+  write_plan(R"({"min_distance": -1, "keyframes": [{"time": 0, "formation": "line"}]})");
+  expect_refused(plan, "\"min_distance\" is -1 m");
+  write_plan(R"({"keyframes": [{"time": 1e999, "formation": "line"}]})");
+  expect_refused(plan, "not valid JSON");
+  write_plan("");
+  expect_refused(plan, "not valid JSON");
+  // On the stage and well-formed, but no dancer runs 20 m/s: the planner's refusal names the file.
+  write_plan(R"({"keyframes": [{"time": 0, "positions": [[-5, 0], [0, 0], [5, 0]]},
+                               {"time": 0.5, "positions": [[5, 0], [0, 2], [-5, 0]]}]})");
+  expect_refused(plan, "keyframe 1");
+  std::filesystem::remove(plan);
+  const auto dir = plan + ".d";
+  std::filesystem::create_directories(dir);
+  expect_refused(dir, "is a directory");
+  std::filesystem::remove(dir);
+}
+
+// libmpg123 has its own say about a text file named .mp3; the user sees only ours.
+TEST(Cli, TextNamedMp3IsOurOneLine) {
+  const auto bogus = temp_path("troupe_cli_text_" + std::to_string(::getpid()) + ".mp3");
+  std::ofstream text(bogus);
+  for (int i = 0; i < 50; ++i) text << "hello, this is text and not audio\n";
+  text.close();
+  const auto r = run_troupe("features " + bogus + " --set edge35 --out " + temp_path("troupe_cli_text.npy"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.output, "troupe: error: " + bogus + ": not a decodable audio file (unknown format or corrupt data)\n");
+  std::filesystem::remove(bogus);
 }
 
 TEST(Cli, GenerateErrorsNameTheProblemAndWriteNothing) {

@@ -6,7 +6,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -66,7 +65,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   start = Clock::now();
   const control::BeatGrid grid = beat_grid(song);
   seconds["beats"] = seconds_since(start);
-  if (!plan_text.empty()) {
+  if (!opt.plan.empty() || !plan_text.empty()) {  // an empty plan file is an error, not "no plan"
     const std::string name = opt.plan.empty() ? "demo plan" : opt.plan;
     opt.generate.plan = control::parse_plan(plan_text, name, static_cast<int>(opt.generate.dancers), grid);
   }
@@ -91,12 +90,6 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   } else {
     print_summary(report, opt.out);
   }
-}
-
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail_file(path, "cannot read the formation plan");
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
@@ -141,7 +134,7 @@ void add_generate_command(CLI::App& app, const GlobalOptions& global) {
   add_common_options(cmd, opt);
   cmd->callback([opt, &global] {
     const audio::Audio song = audio::decode_file(opt->song);
-    run(song, opt->song, *opt, opt->plan.empty() ? "" : read_text_file(opt->plan), global);
+    run(song, opt->song, *opt, opt->plan.empty() ? "" : control::read_plan_file(opt->plan), global);
   });
 }
 
