@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/input.h"
 #include "data/pickle.h"
 #include "motion/up_axis.h"
 
@@ -54,6 +55,28 @@ void assign_split(std::map<std::string, std::string>& split_of, const std::vecto
   }
 }
 
+// Names a split list gives that no motion file has: a typo, a missing file, or a path such as
+// ../../outside (names are only ever matched against the motion folder's files, never opened).
+// One warning per list, quoting the first few.
+void warn_unmatched(const fs::path& list, const std::vector<std::string>& names, const std::set<std::string>& present,
+                    const std::string& motion_dir, std::vector<std::string>& warnings) {
+  constexpr size_t kShown = 3;
+  std::vector<std::string> missing;
+  bool path_like = false;
+  for (const auto& name : names) {
+    if (present.count(name)) continue;
+    missing.push_back(name);
+    path_like = path_like || name.find_first_of("/\\") != std::string::npos || name == "." || name == "..";
+  }
+  if (missing.empty()) return;
+  std::string shown;
+  for (size_t i = 0; i < std::min(missing.size(), kShown); ++i) shown += (i ? ", " : "") + quote(missing[i]);
+  if (missing.size() > kShown) shown += " and " + std::to_string(missing.size() - kShown) + " more";
+  warnings.push_back(list.string() + ": " + std::to_string(missing.size()) + " of its " + std::to_string(names.size()) +
+                     " sequences have no motion file in " + motion_dir + " and are left out: " + shown +
+                     (path_like ? " (names are file names without .pkl, not paths)" : ""));
+}
+
 std::string music_file_for(const std::string& music_dir, const std::string& name) {
   if (music_dir.empty()) return "";
   for (const char* extension : kMusicExtensions) {
@@ -74,15 +97,18 @@ DatasetLayout scan_dataset(const std::string& root) {
   layout.music_dir = first_existing_folder(root, kMusicFolderNames);
 
   std::map<std::string, std::string> split_of;
+  std::vector<std::pair<fs::path, std::vector<std::string>>> lists;
   for (const char* split : kSplits) {
     const fs::path list = fs::path(root) / (std::string(split) + "_split_sequence_names.txt");
     if (!fs::is_regular_file(list)) continue;
-    assign_split(split_of, read_split_list(list), split, list);
+    lists.emplace_back(list, read_split_list(list));
+    assign_split(split_of, lists.back().second, split, list);
     layout.split_files.push_back(list.string());
   }
   const fs::path single = fs::path(root) / kSingleSplitFile;
   if (layout.split_files.empty() && fs::is_regular_file(single)) {
-    assign_split(split_of, read_split_list(single), "all", single);
+    lists.emplace_back(single, read_split_list(single));
+    assign_split(split_of, lists.back().second, "all", single);
     layout.split_files.push_back(single.string());
   }
 
@@ -98,6 +124,9 @@ DatasetLayout scan_dataset(const std::string& root) {
   }
   std::sort(layout.sequences.begin(), layout.sequences.end(),
             [](const SequenceFiles& a, const SequenceFiles& b) { return a.name < b.name; });
+  std::set<std::string> present;
+  for (const auto& files : layout.sequences) present.insert(files.name);
+  for (const auto& [list, names] : lists) warn_unmatched(list, names, present, layout.motion_dir, layout.warnings);
   return layout;
 }
 

@@ -35,11 +35,14 @@ struct DatasetLayout {
   std::string root, motion_dir, music_dir;  // music_dir empty when no music folder exists
   std::vector<std::string> split_files;     // the split lists found
   std::vector<SequenceFiles> sequences;     // sorted by name
+  // One line per split list that names sequences with no motion file ("<list>: ..."), for the
+  // caller to show: those names are left out, never read.
+  std::vector<std::string> warnings;
 };
 
 // Finds the folders and split lists under `root` and lists every motion file with its split.
 // Throws Error naming `root` when it has no motion folder, and naming a split file that lists a
-// sequence in two splits.
+// sequence in two splits; a split file naming sequences that are not there is a warning.
 DatasetLayout scan_dataset(const std::string& root);
 
 // One sequence, every dancer, Z-up.

@@ -333,6 +333,7 @@ PrepareReport prepare_dataset(const std::string& root, const std::string& cache_
   const DatasetLayout layout = scan_dataset(root);
   const std::string fingerprint = dataset_fingerprint(root, options.cache);
   PrepareReport report;
+  report.warnings = layout.warnings;
   if (existing_fingerprint(cache_dir) == fingerprint) {
     report.up_to_date = true;
     return report;

@@ -54,6 +54,7 @@ struct PrepareReport {
   // (sequence, why): bad sequences with skip_bad, and those with more dancers than pad_to.
   std::vector<std::pair<std::string, std::string>> skipped;
   std::map<std::string, int64_t> windows;  // per split
+  std::vector<std::string> warnings;       // the dataset's (DatasetLayout::warnings)
 };
 
 // Throws Error naming the sequence's file on bad data (unless skip_bad), naming `cache_dir`

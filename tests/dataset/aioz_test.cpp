@@ -1,5 +1,6 @@
 // The AIOZ-GDance reader: folder variants, split lists, the Y-up -> Z-up conversion and bad files.
 #include "common/error_of.h"
+#include "common/run_troupe.h"
 #include "data/aioz.h"
 
 #include <gtest/gtest.h>
@@ -50,6 +51,38 @@ TEST(AiozLayout, UnlistedSequencesAreUnsplitAndDoubleListingIsAnError) {
   testing::write_split(dir / "", "test", {"x"});
   EXPECT_NE(error_of([&] { scan_dataset(dir.str()); }).find("test_split_sequence_names.txt: sequence x is also in the train split"),
             std::string::npos);
+}
+
+// A split list naming sequences that are not there (a typo, or a path out of the dataset) is a
+// warning naming the list and the first names; nothing outside the dataset is read.
+TEST(AiozLayout, ListedSequencesWithoutAMotionFileAreAWarning) {
+  TempDir dir("missing");
+  testing::write_sequence(dir / "ds", "x", 2, 40);
+  testing::write_motion_pickle(dir / "outside.pkl", testing::yup_motion(2, 40));  // beside the dataset
+  testing::write_split(dir / "ds", "train", {"x", "../../outside", "nope1", "nope2", "nope3"});
+  const DatasetLayout layout = scan_dataset((dir / "ds").string());
+  ASSERT_EQ(layout.sequences.size(), 1u);
+  EXPECT_EQ(layout.sequences[0].name, "x");
+  ASSERT_EQ(layout.warnings.size(), 1u);
+  const std::string list = (dir / "ds" / "train_split_sequence_names.txt").string();
+  EXPECT_EQ(layout.warnings[0], list + ": 4 of its 5 sequences have no motion file in " +
+                                    (dir / "ds" / "motions_smpl").string() +
+                                    " and are left out: \"../../outside\", \"nope1\", \"nope2\" and 1 more (names are "
+                                    "file names without .pkl, not paths)");
+  testing::write_split(dir / "ds", "train", {"x"});
+  EXPECT_TRUE(scan_dataset((dir / "ds").string()).warnings.empty());
+}
+
+// What `troupe data info` shows of it: the warning on stderr, the summary as before.
+TEST(AiozLayout, DataInfoPrintsTheWarning) {
+  TempDir dir("missing_cli");
+  testing::write_sequence(dir / "", "x", 2, 40);
+  testing::write_split(dir / "", "val", {"x", "gone"});
+  const auto r = troupe::testing::run_troupe("data info " + dir.str());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(troupe::testing::contains(r.output, "[warning] " + (dir / "val_split_sequence_names.txt").string() +
+                                                      ": 1 of its 2 sequences have no motion file"))
+      << r.output;
 }
 
 TEST(AiozLayout, NoMotionFolderNamesTheRoot) {

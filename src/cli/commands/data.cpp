@@ -73,7 +73,9 @@ void add_info(CLI::App& data_cmd, const GlobalOptions& global) {
   cmd->add_option("dir", opt->dir, "Dataset folder in the AIOZ-GDance layout")->required();
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->callback([opt, &global] {
-    const nlohmann::json summary = dataset_summary(data::scan_dataset(opt->dir), global.quiet || opt->json);
+    const data::DatasetLayout layout = data::scan_dataset(opt->dir);
+    for (const auto& warning : layout.warnings) spdlog::warn("{}", warning);
+    const nlohmann::json summary = dataset_summary(layout, global.quiet || opt->json);
     if (opt->json) {
       std::cout << summary.dump(2) << "\n";
     } else {
@@ -123,6 +125,7 @@ void add_prepare(CLI::App& data_cmd, const GlobalOptions& global) {
     };
     const data::PrepareReport report = data::prepare_dataset(opt->dir, opt->out, options);
     bar->finish();
+    for (const auto& warning : report.warnings) spdlog::warn("{}", warning);
     if (report.up_to_date) {
       spdlog::info("{} is up to date with {}", opt->out, opt->dir);
       return;
