@@ -4,13 +4,13 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "audio/features.h"
 #include "core/error.h"
+#include "core/input.h"
 #include "data/aioz.h"
 #include "data/cache.h"
 #include "export/motion_file.h"
@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMotionFile[] = "motion.npz";
+// A 12-minute dance of 64 dancers writes about 60 MB of trajectories JSON.
+constexpr size_t kMaxTrajectoriesBytes = size_t{256} << 20;
 constexpr char kMusicFile[] = "music.wav";
 constexpr char kTrajectoriesFile[] = "trajectories.json";
 constexpr char kCacheManifest[] = "manifest.json";
@@ -101,7 +103,7 @@ torch::Tensor requested_trajectory(const std::string& path, int64_t dancers, int
   std::vector<double> values;
   int64_t paths = 0;
   try {
-    const auto file = nlohmann::json::parse(std::ifstream(path));
+    const auto file = nlohmann::json::parse(read_text_file(path, kMaxTrajectoriesBytes, "a trajectories file (JSON)"));
     for (const auto& dancer : file.at("dancers")) {
       const auto xy = dancer.at("requested_xy").get<std::vector<std::array<double, 2>>>();
       if (static_cast<int64_t>(xy.size()) != frames)
@@ -111,7 +113,7 @@ torch::Tensor requested_trajectory(const std::string& path, int64_t dancers, int
       ++paths;
     }
   } catch (const nlohmann::json::exception& e) {
-    fail_file(path, std::string("not a trajectories file: ") + e.what());
+    fail_file(path, "not a trajectories file: " + clip(e.what()));
   }
   if (paths != dancers)
     fail_file(path, "has " + std::to_string(paths) + " requested paths for " + std::to_string(dancers) + " dancers");

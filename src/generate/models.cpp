@@ -4,10 +4,10 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input.h"
 #include "model/dbn/checkpoint.h"
 #include "model/tcdiff/checkpoint.h"
 #include "train/checkpoint.h"
@@ -35,12 +35,14 @@ int64_t Models::max_dancers() const {
 
 namespace {
 
+constexpr size_t kMaxModelJsonBytes = size_t{1} << 20;  // a few hundred bytes; a card at most kilobytes
+
 std::string read_model_id(const std::string& dir) {
   const std::string path = (fs::path(dir) / "model.json").string();
-  std::ifstream in(path);
-  if (!in) fail_file(dir, "not a Troupe model directory (no model.json)");
+  if (!fs::exists(path)) fail_file(dir, "not a Troupe model directory (no model.json)");
+  const std::string text = read_text_file(path, kMaxModelJsonBytes, "a model description (JSON)");
   try {
-    const auto j = nlohmann::json::parse(in);
+    const auto j = nlohmann::json::parse(text);
     if (j.at("format") != kModelFormat) fail_file(path, "not a Troupe model description");
     const int version = j.at("version").get<int>();
     if (version != kModelVersion) {
@@ -49,7 +51,7 @@ std::string read_model_id(const std::string& dir) {
     }
     return j.at("id").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
-    fail_file(path, std::string("malformed model description: ") + e.what());
+    fail_file(path, "malformed model description: " + clip(e.what()));
   }
 }
 

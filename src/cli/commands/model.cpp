@@ -4,12 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/input.h"
 #include "generate/models.h"
 #include "model/tcdiff/denoiser.h"
 #include "model/tcdiff/flops.h"
@@ -17,6 +17,8 @@
 namespace troupe::cli {
 
 namespace {
+
+constexpr size_t kMaxCardBytes = size_t{1} << 20;  // a card is a few kilobytes of JSON
 
 struct ModelInfoOptions {
   std::string config = "paper";
@@ -78,12 +80,11 @@ void add_pack(CLI::App& model) {
   pack->callback([opt] {
     nlohmann::json card = nlohmann::json::object();
     if (!opt->card.empty()) {
-      std::ifstream in(opt->card);
-      if (!in) fail_file(opt->card, "cannot read the model card");
+      const std::string text = read_text_file(opt->card, kMaxCardBytes, "a model card (JSON)");
       try {
-        card = nlohmann::json::parse(in);
+        card = nlohmann::json::parse(text);
       } catch (const nlohmann::json::exception& e) {
-        fail_file(opt->card, std::string("not JSON: ") + e.what());
+        fail_file(opt->card, "not JSON: " + clip(e.what()));
       }
     }
     generate::pack_models(opt->dbn, opt->motion, opt->out, opt->id, card);
