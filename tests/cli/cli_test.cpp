@@ -238,6 +238,16 @@ TEST(Cli, TextNamedMp3IsOurOneLine) {
   std::filesystem::remove(bogus);
 }
 
+// A model folder whose model.json is a directory: one line naming it, not a stream exception.
+TEST(Cli, AModelJsonThatIsADirectoryIsNamed) {
+  const auto model = temp_path("troupe_cli_dir_model_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(model + "/model.json");
+  const auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 2 --model " + model + " --out " + model + "/out");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.output, "troupe: error: " + model + "/model.json: is a directory, expected a model description (JSON)\n");
+  std::filesystem::remove_all(model);
+}
+
 TEST(Cli, GenerateErrorsNameTheProblemAndWriteNothing) {
   const auto out = temp_path("troupe_cli_generate_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
