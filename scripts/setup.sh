@@ -15,6 +15,7 @@ packages=(
   python3 python3-numpy python3-scipy
   libpng-dev chromium
   blender
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer, ASan and UBSan
 )
 # The viewer bundles three.js with npm at build time. A Node.js from elsewhere (e.g. NodeSource,
 # whose nodejs package carries npm and conflicts with Debian's) is fine.
