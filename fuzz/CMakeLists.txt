@@ -20,3 +20,11 @@ troupe_add_fuzzer(npz LIBS troupe_core)
 # The decoder alone, not all of troupe_audio: its resampler uses GCC's vector builtins.
 troupe_add_fuzzer(audio SOURCES ${PROJECT_SOURCE_DIR}/src/audio/decode.cpp LIBS troupe_core PkgConfig::SNDFILE)
 troupe_add_fuzzer(plan LIBS troupe_control)
+
+# The readers of motion: what they need of troupe_dataset and troupe_export, whose other parts
+# (audio features, exporters) are not parsers.
+add_library(fuzz_motion_readers OBJECT ${PROJECT_SOURCE_DIR}/src/data/aioz.cpp ${PROJECT_SOURCE_DIR}/src/export/motion_file.cpp)
+target_link_libraries(fuzz_motion_readers PUBLIC troupe_motion troupe_data)
+troupe_use_torch(fuzz_motion_readers)
+troupe_add_fuzzer(motion LIBS fuzz_motion_readers)
+troupe_add_fuzzer(aioz LIBS fuzz_motion_readers)

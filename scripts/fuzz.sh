@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
 export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
@@ -33,6 +33,8 @@ seeds() {
     npz) echo tests/data/npz tests/data/smpl ;;
     audio) echo "$shared/audio_golden_librosa092" ;;
     plan) echo examples/plans ;;
+    motion) echo tests/data/npz fuzz/regressions/motion ;;
+    aioz) echo tests/data/pickle ;;
   esac
 }
 
