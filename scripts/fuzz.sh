@@ -13,7 +13,9 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz)
+# checkpoint last: it replays a finding in libtorch's archive reader that is still open
+# (docs/reliability.md).
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz checkpoint)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
 export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
@@ -35,6 +37,7 @@ seeds() {
     plan) echo examples/plans ;;
     motion) echo tests/data/npz fuzz/regressions/motion ;;
     aioz) echo tests/data/pickle ;;
+    checkpoint) echo models/troupe-synth-v3 ;;  # dbn.pt; motion.pt is past -max_len
   esac
 }
 

@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/input.h"
 
 namespace {
 
@@ -76,8 +77,8 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {  // not a bug: the readers turn it into an Error naming the input where they can
     std::cerr << "troupe: error: out of memory\n";
     return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "troupe: internal error: " << e.what() << "\n";
+  } catch (const std::exception& e) {  // a bug; a library's message can run to pages, or repeat input
+    std::cerr << "troupe: internal error: " << troupe::clip(e.what(), 300) << "\n";
     return 2;
   }
   return 0;

@@ -12,25 +12,46 @@ namespace {
 
 bool is_utf8_continuation(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
 
+// Bytes of the well-formed UTF-8 character at text[i] (structurally: a lead byte and its
+// continuation bytes), or 0 when there is none there.
+size_t utf8_length_at(std::string_view text, size_t i) {
+  const auto lead = static_cast<unsigned char>(text[i]);
+  const size_t length = lead < 0x80 ? 1 : (lead >> 5) == 0x06 ? 2 : (lead >> 4) == 0x0E ? 3 : (lead >> 3) == 0x1E ? 4 : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  for (size_t k = 1; k < length; ++k)
+    if (!is_utf8_continuation(text[i + k])) return 0;
+  return length;
+}
+
+void append_hex_escape(unsigned char c, std::string& out) {
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "\\x%02x", c);
+  out += hex;
+}
+
 // `text` cut to at most `max_chars` bytes without splitting a UTF-8 sequence, escaped to one line.
 std::string escaped_prefix(std::string_view text, size_t max_chars, bool* cut) {
   size_t end = std::min(text.size(), max_chars);
   if (end < text.size())
     while (end > 0 && is_utf8_continuation(text[end])) --end;
   *cut = end < text.size();
+  // Escaped: quotes and backslashes, control characters, and bytes that are not UTF-8 (a
+  // terminal would garble them).
   std::string out;
-  for (size_t i = 0; i < end; ++i) {
+  for (size_t i = 0; i < end;) {
     const auto c = static_cast<unsigned char>(text[i]);
+    const size_t length = utf8_length_at(text, i);
     if (c == '"' || c == '\\') {
       out += '\\';
       out += static_cast<char>(c);
-    } else if (c < 0x20 || c == 0x7F) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
+    } else if (c < 0x20 || c == 0x7F || length == 0) {
+      append_hex_escape(c, out);
     } else {
-      out += static_cast<char>(c);
+      out.append(text.substr(i, length));
+      i += length;
+      continue;
     }
+    ++i;
   }
   return out;
 }

@@ -36,6 +36,12 @@ TEST(Quote, ControlCharactersAndQuotesStayOnOneLine) {
   EXPECT_EQ(quote("a\nb\"c\\d\x1b"), "\"a\\x0ab\\\"c\\\\d\\x1b\"");
 }
 
+TEST(Quote, BytesThatAreNotUtf8AreEscaped) {
+  EXPECT_EQ(quote("bias :\x89Tensor"), "\"bias :\\x89Tensor\"");
+  EXPECT_EQ(quote("\xc3"), "\"\\xc3\"");                   // a lead byte alone
+  EXPECT_EQ(quote("T\xc3\xa4nzer"), "\"T\xc3\xa4nzer\"");  // UTF-8 stays as it is
+}
+
 TEST(Quote, ACutNeverSplitsAUtf8Character) {
   // 'a' then "ä" (2 bytes): a cut after 2 bytes would leave half of it.
   EXPECT_EQ(quote("a\xc3\xa4z", 2), "\"a...\" (4 bytes)");
