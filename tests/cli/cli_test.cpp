@@ -248,6 +248,22 @@ TEST(Cli, AModelJsonThatIsADirectoryIsNamed) {
   std::filesystem::remove_all(model);
 }
 
+// libtorch's archive reader throws its own exception type for a corrupt TorchScript record
+// (found by fuzz/checkpoint.cpp): whatever it says, the user gets one line and a failing exit.
+TEST(Cli, ACorruptCheckpointIsOneLine) {
+  const auto model = temp_path("troupe_cli_corrupt_model_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(model);
+  std::filesystem::copy(TROUPE_TEST_DATA "/../../models/troupe-synth-v3", model);
+  std::filesystem::copy_file(TROUPE_TEST_DATA "/../../fuzz/regressions/checkpoint/torchscript_code_corrupt_dbn.pt",
+                             model + "/dbn.pt", std::filesystem::copy_options::overwrite_existing);
+  const auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 2 --model " + model + " --out " + model + "/out");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("troupe: ", 0), 0u) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(model + "/out"));
+  std::filesystem::remove_all(model);
+}
+
 TEST(Cli, GenerateErrorsNameTheProblemAndWriteNothing) {
   const auto out = temp_path("troupe_cli_generate_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
