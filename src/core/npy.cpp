@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe {
 
@@ -22,6 +23,9 @@ size_t NpyArray::size() const {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
+// NumPy's own reader refuses longer headers (np.load's max_header_size). The limit matters here
+// too: std::regex matches recursively, and a 65,000-byte 'descr' overflowed the stack.
+constexpr size_t kMaxHeaderLength = 10000;
 constexpr size_t kNotFound = std::numeric_limits<size_t>::max();
 
 NpyHeader parse_header_text(const std::string& text, const std::string& name) {
@@ -103,7 +107,7 @@ constexpr Codec kCodecs[] = {
 const Codec& find_codec(const std::string& descr, const std::string& name) {
   for (const Codec& c : kCodecs)
     if (descr == c.descr) return c;
-  fail_file(name, "unsupported npy dtype '" + descr + "' (need little-endian float, int or bool)");
+  fail_file(name, "unsupported npy dtype " + quote(descr) + " (need little-endian float, int or bool)");
 }
 
 // Reorders Fortran (column-major) data into C order.
@@ -153,6 +157,9 @@ NpyHeader parse_npy_header(const std::string& bytes, const std::string& name) {
   } else {
     fail_file(name, "unsupported npy format version " + std::to_string(major));
   }
+  if (header_len > kMaxHeaderLength)
+    fail_file(name, "npy header is " + std::to_string(header_len) + " bytes, more than the " +
+                        std::to_string(kMaxHeaderLength) + " NumPy reads");
   if (bytes.size() < offset + header_len) fail_file(name, "truncated npy header");
   NpyHeader h = parse_header_text(bytes.substr(offset, header_len), name);
   h.data_offset = offset + header_len;

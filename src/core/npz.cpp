@@ -14,7 +14,7 @@ namespace {
 
 constexpr char kNpySuffix[] = ".npy";
 constexpr size_t kReadChunk = size_t{1} << 20;
-// A member's first read: room for any header NumPy writes (it refuses ones past 10,000 bytes).
+// A member's first read: room for any header parse_npy_header accepts (10,000 bytes, as NumPy).
 constexpr size_t kMaxHeaderBytes = size_t{1} << 16;
 
 struct ZipDiscard {

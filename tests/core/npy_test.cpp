@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/error_of.h"
 #include "core/error.h"
 
 namespace troupe {
 namespace {
+
+using troupe::testing::error_of;
 
 std::string shared(const std::string& rel) { return std::string(TROUPE_SHARED_DIR) + "/" + rel; }
 
@@ -59,6 +62,24 @@ TEST(Npy, TruncatedFileIsAnErrorNamingTheFile) {
 TEST(Npy, NonNpyBytesAreRejected) {
   EXPECT_THROW(parse_npy("hello world, not numpy", "x.npy"), Error);
   EXPECT_THROW(read_npy("/nonexistent/file.npy"), Error);
+}
+
+// Found by fuzz/npy.cpp's reasoning: a 65,000-byte header overflowed the stack in std::regex.
+// Headers past NumPy's own 10,000-byte limit are refused before they are matched.
+TEST(Npy, HeadersLongerThanNumpyReadsAreRefused) {
+  const auto with_descr_of = [](size_t length) {
+    const std::string header = "{'descr': '" + std::string(length, 'a') + "', 'fortran_order': False, 'shape': (3,), }";
+    const uint32_t size = static_cast<uint32_t>(header.size());
+    std::string bytes = std::string("\x93NUMPY\x02\x00", 8);
+    for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<char>((size >> (8 * i)) & 0xFF));
+    return bytes + header;
+  };
+  const std::string refused = error_of([&] { parse_npy(with_descr_of(65000), "long.npy"); });
+  EXPECT_EQ(refused, "long.npy: npy header is 65054 bytes, more than the 10000 NumPy reads");
+  // Just under the limit, the header is read (and its made-up dtype refused as such).
+  const std::string read = error_of([&] { parse_npy(with_descr_of(9900), "long.npy"); });
+  EXPECT_NE(read.find("unsupported npy dtype \"aaaa"), std::string::npos) << read.substr(0, 200);
+  EXPECT_LT(read.size(), 200u) << read.substr(0, 200);
 }
 
 }  // namespace
