@@ -50,7 +50,7 @@ void assign_split(std::map<std::string, std::string>& split_of, const std::vecto
   for (const auto& name : names) {
     const auto [it, inserted] = split_of.emplace(name, split);
     if (!inserted && it->second != split) {
-      fail_file(list.string(), "sequence " + name + " is also in the " + it->second + " split");
+      fail_file(list.string(), "sequence " + clip(name, kQuoteChars) + " is also in the " + it->second + " split");
     }
   }
 }

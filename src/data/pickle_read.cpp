@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "core/input.h"
 #include "data/pickle.h"
 #include "data/pickle_opcodes.h"
 
@@ -352,7 +353,7 @@ PickleValue Unpickler::global(const std::string& module, const std::string& name
       return PickleValue(Type::kInternal, object);
     }
   }
-  throw Error("refused global " + module + "." + name +
+  throw Error("refused global " + clip(module + "." + name, kQuoteChars) +
               ": Troupe loads only plain values and NumPy arrays and never runs code from a pickle");
 }
 
