@@ -50,7 +50,11 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$findings" "$corpus"
   if compgen -G "fuzz/regressions/$h/*" >/dev/null; then
     echo "== $h: replaying fuzz/regressions/$h"
-    "$binary" fuzz/regressions/"$h"/* 2>&1 | tail -n 2
+    "$binary" fuzz/regressions/"$h"/* >"build-fuzz/$h.replay.log" 2>&1 || {
+      grep -aE "ERROR|escaped|SUMMARY" "build-fuzz/$h.replay.log" | head -n 5
+      echo "fuzz.sh: $h: a saved input of fuzz/regressions/$h fails (log: build-fuzz/$h.replay.log)" >&2
+      exit 1
+    }
   fi
   [ "$seconds" -gt 0 ] || continue  # libFuzzer reads 0 as "no time limit"
   seed_dirs=()
