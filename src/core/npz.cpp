@@ -86,8 +86,9 @@ std::vector<uint32_t> utf8_code_points(const std::string& utf8, const std::strin
   return cps;
 }
 
-// The code units of a '<U<n>' dtype (n UTF-32 units).
+// The code units of a 0-d '<U<n>' member (n UTF-32 units); string arrays are refused.
 size_t unicode_units(const NpyHeader& header, const std::string& where) {
+  if (!header.shape.empty()) fail_file(where, "string arrays are not supported, only single strings");
   const std::string digits = header.descr.substr(2);
   if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
     fail_file(where, "malformed unicode dtype " + quote(header.descr));
@@ -96,7 +97,6 @@ size_t unicode_units(const NpyHeader& header, const std::string& where) {
 
 // A 0-d '<U<n>' member: n UTF-32LE code units, NUL-padded; `bytes` holds all of them.
 std::string decode_unicode_scalar(const NpyHeader& header, const std::string& bytes, const std::string& where) {
-  if (!header.shape.empty()) fail_file(where, "string arrays are not supported, only single strings");
   const size_t units = unicode_units(header, where);
   std::vector<uint32_t> cps(units);
   for (size_t i = 0; i < units; ++i) {

@@ -221,6 +221,15 @@ TEST(NpzLimits, HeaderAndMemberSizesMustAgree) {
   std::filesystem::remove(path);
 }
 
+// An array of strings is named as such, before its size is weighed.
+TEST(NpzLimits, StringArraysAreRefusedAsSuch) {
+  const std::string path = temp_path("strings.npz");
+  write_zip(path, {{"names.npy", npy_bytes("<U2", {3}, std::string(24, 'a'))}}, false);
+  const std::string refused = read_error([&] { read_npz(path); });
+  EXPECT_NE(refused.find(path + " member \"names.npy\": string arrays are not supported"), std::string::npos) << refused;
+  std::filesystem::remove(path);
+}
+
 // A shape whose byte count overflows 64 bits is refused, not wrapped to a small allocation.
 TEST(NpzLimits, AnOverflowingShapeIsRefused) {
   const std::string path = temp_path("overflow.npz");
