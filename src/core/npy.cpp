@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe {
 
@@ -22,6 +23,9 @@ size_t NpyArray::size() const {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
+// NumPy's own reader refuses longer headers (np.load's max_header_size). The limit matters here
+// too: std::regex matches recursively, and a 65,000-byte 'descr' overflowed the stack.
+constexpr size_t kMaxHeaderLength = 10000;
 constexpr size_t kNotFound = std::numeric_limits<size_t>::max();
 
 NpyHeader parse_header_text(const std::string& text, const std::string& name) {
@@ -103,17 +107,7 @@ constexpr Codec kCodecs[] = {
 const Codec& find_codec(const std::string& descr, const std::string& name) {
   for (const Codec& c : kCodecs)
     if (descr == c.descr) return c;
-  fail_file(name, "unsupported npy dtype '" + descr + "' (need little-endian float, int or bool)");
-}
-
-// Bytes the data of `shape` takes, refusing shapes whose size overflows (hostile headers).
-size_t data_size(const std::string& descr, const std::vector<size_t>& shape, const std::string& name) {
-  size_t bytes = find_codec(descr, name).size;
-  for (size_t d : shape) {
-    if (d != 0 && bytes > std::numeric_limits<size_t>::max() / d) fail_file(name, "npy shape is too large");
-    bytes *= d;
-  }
-  return bytes;
+  fail_file(name, "unsupported npy dtype " + quote(descr) + " (need little-endian float, int or bool)");
 }
 
 // Reorders Fortran (column-major) data into C order.
@@ -136,7 +130,7 @@ std::vector<double> fortran_to_c(const std::vector<double>& f, const std::vector
   return c;
 }
 
-// `src` must hold data_size(descr, shape) bytes.
+// `src` must hold npy_data_size(descr, shape) bytes.
 NpyArray decode(const std::string& descr, const std::vector<size_t>& shape, bool fortran_order, const char* src,
                 const std::string& name) {
   NpyArray arr;
@@ -163,6 +157,9 @@ NpyHeader parse_npy_header(const std::string& bytes, const std::string& name) {
   } else {
     fail_file(name, "unsupported npy format version " + std::to_string(major));
   }
+  if (header_len > kMaxHeaderLength)
+    fail_file(name, "npy header is " + std::to_string(header_len) + " bytes, more than the " +
+                        std::to_string(kMaxHeaderLength) + " NumPy reads");
   if (bytes.size() < offset + header_len) fail_file(name, "truncated npy header");
   NpyHeader h = parse_header_text(bytes.substr(offset, header_len), name);
   h.data_offset = offset + header_len;
@@ -171,9 +168,18 @@ NpyHeader parse_npy_header(const std::string& bytes, const std::string& name) {
 
 size_t npy_element_size(const std::string& descr, const std::string& name) { return find_codec(descr, name).size; }
 
+size_t npy_data_size(const std::string& descr, const std::vector<size_t>& shape, const std::string& name) {
+  size_t bytes = find_codec(descr, name).size;
+  for (size_t d : shape) {
+    if (d != 0 && bytes > std::numeric_limits<size_t>::max() / d) fail_file(name, "npy shape is too large");
+    bytes *= d;
+  }
+  return bytes;
+}
+
 NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   const NpyHeader h = parse_npy_header(bytes, name);
-  const size_t needed = data_size(h.descr, h.shape, name);
+  const size_t needed = npy_data_size(h.descr, h.shape, name);
   const size_t available = bytes.size() - h.data_offset;
   if (available < needed)
     fail_file(name, "truncated npy data: expected " + std::to_string(needed) + " bytes, found " +
@@ -183,7 +189,7 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
 
 NpyArray decode_npy_data(const std::string& descr, const std::vector<size_t>& shape, bool fortran_order,
                          const std::string& raw, const std::string& name) {
-  const size_t needed = data_size(descr, shape, name);
+  const size_t needed = npy_data_size(descr, shape, name);
   if (raw.size() != needed)
     fail_file(name, "array data has " + std::to_string(raw.size()) + " bytes, but its shape and dtype '" + descr +
                         "' need " + std::to_string(needed));
@@ -204,12 +210,14 @@ std::string encode_npy_data(const NpyArray& array) {
   return raw;
 }
 
-NpyArray read_npy(const std::string& path) {
+NpyArray read_npy(const std::string& path) try {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail_file(path, "cannot open (missing or unreadable)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return parse_npy(buffer.str(), path);
+} catch (const std::bad_alloc&) {
+  fail_file(path, "out of memory reading it");
 }
 
 std::string npy_bytes(const std::string& descr, const std::vector<size_t>& shape, const std::string& data) {
