@@ -10,6 +10,7 @@
 //   * atomic saves and load errors that name the file.
 #include <torch/torch.h>
 
+#include <exception>
 #include <functional>
 #include <string>
 #include <type_traits>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/input.h"
 
 namespace troupe::train {
 
@@ -104,16 +106,18 @@ auto load_checkpoint(const std::string& path, const CheckpointFormat& format, Re
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path);
-  } catch (const c10::Error&) {
+  } catch (const std::exception&) {  // c10::Error, and what libtorch's readers throw of their own
     fail_file(path, "not a readable checkpoint (missing, truncated or corrupt)");
   }
   try {
     check_format(archive, format);
     return read(archive);
   } catch (const c10::Error& e) {
-    fail_file(path, format.name + " checkpoint: " + e.what_without_backtrace());
+    fail_file(path, format.name + " checkpoint: " + clip(e.what_without_backtrace()));
   } catch (const Error& e) {
     fail_file(path, e.what());
+  } catch (const std::exception& e) {  // a corrupt stream can fail inside libtorch's unpickler
+    fail_file(path, format.name + " checkpoint: " + clip(e.what()));
   }
 }
 

@@ -258,8 +258,8 @@ TEST(Cli, ACorruptCheckpointIsOneLine) {
   std::filesystem::copy_file(TROUPE_TEST_DATA "/../../fuzz/regressions/checkpoint/torchscript_code_corrupt_dbn.pt",
                              model + "/dbn.pt", std::filesystem::copy_options::overwrite_existing);
   const auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 2 --model " + model + " --out " + model + "/out");
-  EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.rfind("troupe: ", 0), 0u) << r.output;
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // an input error, not an internal one
+  EXPECT_TRUE(contains(r.output, model + "/dbn.pt: not a readable checkpoint")) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_FALSE(std::filesystem::exists(model + "/out"));
   std::filesystem::remove_all(model);

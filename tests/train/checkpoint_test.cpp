@@ -71,6 +71,16 @@ TEST(CheckpointFormat, TruncatedAndMissingFilesAreNotReadableCheckpoints) {
   EXPECT_NE(message.find("not a readable checkpoint"), std::string::npos) << message;
 }
 
+// A fuzzer's find (fuzz/regressions/checkpoint): a model file whose stored code is corrupt fails
+// inside libtorch's own reader with an exception of its own, which must still end as our error.
+TEST(CheckpointFormat, ACorruptArchiveFailsAsAnErrorNamingTheFile) {
+  const std::string path = std::string(TROUPE_TEST_DATA) + "/../../fuzz/regressions/checkpoint/torchscript_code_corrupt_dbn.pt";
+  ASSERT_TRUE(fs::exists(path)) << path;
+  const auto message = error_of([&] { dbn::load_dbn(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
 TEST(DenoiserCheckpoint, RoundTripRestoresConfigFusionModeAndWeights) {
   const auto config = tiny_count_agnostic();
   torch::manual_seed(5);
