@@ -35,9 +35,16 @@ troupe() { "$BIN" --quiet --threads "$THREADS" "$@"; }
 # --no-blend: the Blender exports are an export of the finished dance, not what is measured.
 generate_options=(--no-blend ${MODEL:+--model "$MODEL"} ${GENERATE_OPTIONS:-})
 
-for way in $WAYS; do
-  case $way in dbn | dbn-raw | plan) ;; *) echo "WAYS: unknown way '$way' (dbn, dbn-raw, plan)" >&2 && exit 2 ;; esac
-done
+# The `generate` options of a way (on one line; WORK holds no spaces), or an error.
+way_options() {
+  case $1 in
+    dbn) ;;
+    dbn-raw) echo --no-foot-lock ;;
+    plan) echo --formation "$WORK/plan.json" ;;
+    *) echo "WAYS: unknown way '$1' (dbn, dbn-raw, plan)" >&2 && return 2 ;;
+  esac
+}
+for way in $WAYS; do way_options "$way" > /dev/null || exit 2; done
 
 rm -rf "$WORK" && mkdir -p "$WORK"
 troupe synth --out "$WORK/heldout" --sequences "$SONGS" --seconds "$SONG_SECONDS" --dancers 2,3,4,5,6 --seed "$SEED"
@@ -66,11 +73,8 @@ dance_heldout() {
     >> "$WORK/timings.txt"
 }
 for way in $WAYS; do
-  case $way in
-    dbn) dance_heldout dbn ;;
-    dbn-raw) dance_heldout dbn-raw --no-foot-lock ;;
-    plan) dance_heldout plan --formation "$WORK/plan.json" ;;
-  esac
+  # shellcheck disable=SC2046  # the options split into words on purpose
+  dance_heldout "$way" $(way_options "$way")
 done
 
 without_constants() { sed '/^protocol constants:/,$d'; }  # `troupe eval --json` has them all
