@@ -130,7 +130,9 @@ std::string synth_cache(int64_t dancers, int64_t window, audio::FeatureSet featu
 void time_train_steps(benchmark::State& state, train::MotionTrainer& trainer, int64_t batch, int64_t dancers) {
   std::mt19937_64 rng(0);
   int64_t step = 0;
-  const auto train_step = [&] { return trainer.train_step(step++, rng); };
+  const train::World one_process;
+  train::GradientSync gradients(one_process, trainer.parameters());
+  const auto train_step = [&] { return trainer.train_step({step++, rng, one_process, gradients}); };
   state.counters["warm-up steps"] = troupe::bench::warm_up_until_the_heap_is_steady(train_step);
   for (auto _ : state) benchmark::DoNotOptimize(train_step());
   const double flops = 3.0 * static_cast<double>(batch) *

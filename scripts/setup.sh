@@ -16,6 +16,7 @@ packages=(
   libpng-dev chromium
   blender
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer, ASan and UBSan
+  libgloo-dev  # the headers of c10d's Gloo process group (data-parallel training)
 )
 # The viewer bundles three.js with npm at build time. A Node.js from elsewhere (e.g. NodeSource,
 # whose nodejs package carries npm and conflicts with Debian's) is fine.

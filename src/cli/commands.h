@@ -3,11 +3,15 @@
 // these functions; main.cpp lists them in the order `troupe --help` shows them.
 #include <CLI/CLI.hpp>
 
+#include <string>
+#include <vector>
+
 namespace troupe::cli {
 
 // Options every subcommand sees.
 struct GlobalOptions {
   bool quiet = false;
+  std::vector<std::string> arguments;  // argv[1..] as given (train --nproc starts workers with them)
 };
 
 void add_demo_command(CLI::App& app, const GlobalOptions& global);

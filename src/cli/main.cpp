@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <new>
 #include <thread>
@@ -22,9 +23,15 @@ void configure_logging(bool quiet) {
   spdlog::set_default_logger(logger);
 }
 
-// libtorch starts with one intra-op thread here; use what the user asked for (default: all cores).
+// libtorch starts with one intra-op thread here; use what the user asked for (default: all cores,
+// shared out among the local workers of a data-parallel run).
 void configure_threads(int threads) {
-  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int n = threads;
+  if (n == 0) {
+    const char* workers = std::getenv("LOCAL_WORLD_SIZE");
+    const int sharing = workers != nullptr ? std::max(1, std::atoi(workers)) : 1;
+    n = std::max(1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) / sharing);
+  }
   torch::set_num_threads(n);
 }
 
@@ -36,6 +43,7 @@ int main(int argc, char** argv) {
   app.fallthrough();  // global options may follow the subcommand
 
   troupe::cli::GlobalOptions global;
+  global.arguments.assign(argv + 1, argv + argc);
   int threads = 0;
   app.add_flag("-q,--quiet", global.quiet, "Only print warnings and errors");
   app.add_option("--threads", threads, "Compute threads (default: all cores)")->check(CLI::NonNegativeNumber);

@@ -1,6 +1,7 @@
 #include "diffusion/trajectory_diffusion.h"
 
 #include "core/error.h"
+#include "model/common/batch_shard.h"
 #include "motion/representation.h"
 
 namespace troupe::diffusion {
@@ -28,12 +29,12 @@ torch::Tensor TrajectoryDiffusion::q_sample(const torch::Tensor& x0, const torch
 
 MotionLosses TrajectoryDiffusion::training_losses(const torch::Tensor& x0, const torch::Tensor& music,
                                                   const torch::Tensor& present) {
-  const int64_t B = x0.size(0);
   const auto& config = denoiser_->config();
-  const auto device_long = torch::TensorOptions().dtype(torch::kLong).device(x0.device());
-  const auto t = torch::randint(0, schedule_.steps(), {B}, device_long);
-  const auto x_t = q_sample(x0, t, torch::randn_like(x0));
-  const auto keep_music = torch::rand({B}, x0.options()) >= config.music_drop_prob;
+  // Each sample's draws are its own in the global batch, whatever the process count.
+  const auto shard = model::current_shard(x0.size(0));
+  const auto t = shard.randint(schedule_.steps(), {}, torch::TensorOptions().dtype(torch::kLong).device(x0.device()));
+  const auto x_t = q_sample(x0, t, shard.randn(x0.sizes().slice(1).vec(), x0.options()));
+  const auto keep_music = shard.rand({}, x0.options()) >= config.music_drop_prob;
   const auto predicted = denoiser_(x_t, music, t, keep_music, present);
   return motion_losses(predicted, x0, normalizer_, config, present);
 }

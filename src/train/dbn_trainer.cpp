@@ -126,20 +126,25 @@ double DbnTrainer::learning_rate(int64_t step) const {
   return model_->config().learning_rate * (step >= milestone ? options_.lr_decay : 1.0);
 }
 
-LossTerms DbnTrainer::train_step(int64_t step, std::mt19937_64& rng) {
+LossTerms DbnTrainer::train_step(const StepContext& context) {
   const auto& config = model_->config();
-  const TrajectoryBatch batch = trajectories(split_, sampler_.draw(rng, options_.batch));
+  const auto shard = context.shard(options_.batch);
+  const TrajectoryBatch batch = trajectories(split_, shard.rows(sampler_.draw(context.rng, options_.batch)));
   const int64_t latest_start = batch.normalized.size(2) - config.window - config.step;
-  const int64_t start = std::uniform_int_distribution<int64_t>(0, latest_start)(rng);
+  const int64_t start = std::uniform_int_distribution<int64_t>(0, latest_start)(context.rng);
   for (auto& group : optimizer_.param_groups())
-    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate(step));
+    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate(context.step));
   optimizer_.zero_grad();
+  const model::ShardScope scope(shard);
   dbn::DbnWindow window = dbn::window_at(batch.normalized, batch.music, start, config, batch.present);
   if (options_.input_noise > 0) {
-    window.trajectories = window.trajectories + options_.input_noise * torch::randn_like(window.trajectories);
+    const auto& trajectories = window.trajectories;
+    window.trajectories = trajectories + options_.input_noise * shard.randn(trajectories.sizes().slice(1).vec(),
+                                                                            trajectories.options());
   }
   const dbn::DbnLoss loss = dbn::dbn_loss(model_, window);
   loss.total.backward();
+  context.average_gradients();
   clip_gradients(model_->parameters(), options_.clip_grad_norm);
   optimizer_.step();
   return loss.terms();

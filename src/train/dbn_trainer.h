@@ -48,7 +48,8 @@ class DbnTrainer : public Trainee {
   DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options);
 
   CheckpointFormat checkpoint_format() const override { return kDbnRunFormat; }
-  LossTerms train_step(int64_t step, std::mt19937_64& rng) override;
+  std::vector<torch::Tensor> parameters() const override { return model_->parameters(); }
+  LossTerms train_step(const StepContext& context) override;
   double learning_rate(int64_t step) const override;
   LossTerms validate() override;
   void save(torch::serialize::OutputArchive& archive) const override;

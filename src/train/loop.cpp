@@ -66,7 +66,8 @@ RunState resume_run(Trainee& trainee, const std::string& path) {
   });
 }
 
-void prepare_out_dir(const LoopOptions& options) {
+void prepare_out_dir(const LoopOptions& options, const World& world) {
+  if (!world.writes()) return;
   std::error_code error;
   fs::create_directories(options.out_dir, error);
   if (error) fail_file(options.out_dir, "cannot create the output folder (" + error.message() + ")");
@@ -112,19 +113,44 @@ void append_log(std::ofstream& log, nlohmann::json line, const LossTerms& terms)
 
 bool every(int64_t done, int64_t interval) { return interval > 0 && done % interval == 0; }
 
+// Each term's mean over the processes.
+LossTerms averaged(const LossTerms& terms, const World& world) {
+  if (world.size() == 1) return terms;
+  std::vector<double> values;
+  for (const auto& term : terms) values.push_back(term.second);
+  auto tensor = torch::tensor(values, torch::kFloat64);
+  world.average(tensor);
+  LossTerms out = terms;
+  for (size_t i = 0; i < out.size(); ++i) out[i].second = tensor[static_cast<int64_t>(i)].item<double>();
+  return out;
+}
+
+// Rank 0's weights in every process, so that all start from one model whatever each built.
+void share_weights(Trainee& trainee, const World& world) {
+  if (world.size() == 1) return;
+  world.broadcast(trainee.parameters());
+}
+
 }  // namespace
 
 std::string checkpoint_path(const std::string& out_dir) { return (fs::path(out_dir) / "checkpoint.pt").string(); }
 
 LoopResult run_training(Trainee& trainee, const LoopOptions& options) {
-  prepare_out_dir(options);
+  const World one_process;
+  const World& world = options.world != nullptr ? *options.world : one_process;
+  prepare_out_dir(options, world);
   const std::string checkpoint = checkpoint_path(options.out_dir);
   RunState state{0, options.seed, 0};
   if (options.resume) state = resume_run(trainee, checkpoint);
-  write_config(trainee, options, state.seed);
+  share_weights(trainee, world);
+  GradientSync gradients(world, trainee.parameters());
   const std::string log_path = (fs::path(options.out_dir) / kLogFile).string();
-  reset_log(log_path, state.step);
-  std::ofstream log(log_path, std::ios::app);
+  std::ofstream log;
+  if (world.writes()) {
+    write_config(trainee, options, state.seed);
+    reset_log(log_path, state.step);
+    log.open(log_path, std::ios::app);
+  }
 
   LoopResult result;
   result.first_step = state.step;
@@ -134,14 +160,14 @@ LoopResult run_training(Trainee& trainee, const LoopOptions& options) {
   const auto validate = [&](int64_t done) {
     seed_everything(state.seed, -1, rng);
     result.last_validation = trainee.validate();
-    if (!result.last_validation.empty())
+    if (world.writes() && !result.last_validation.empty())
       append_log(log, {{"step", done}, {"split", "val"}, {"seconds", state.seconds}}, result.last_validation);
   };
 
   for (int64_t step = state.step; step < options.steps; ++step) {
     seed_everything(state.seed, step, rng);
     const auto start = std::chrono::steady_clock::now();
-    result.last_train = trainee.train_step(step, rng);
+    result.last_train = averaged(trainee.train_step({step, rng, world, gradients}), world);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     state.seconds += seconds;
     interval_seconds += seconds;
@@ -152,19 +178,18 @@ LoopResult run_training(Trainee& trainee, const LoopOptions& options) {
 
     if (every(done, options.log_every) || last) {
       const double per_step = interval_seconds / static_cast<double>(interval_terms.size());
-      append_log(log,
-                 {{"step", done}, {"split", "train"}, {"lr", trainee.learning_rate(step)}, {"seconds", state.seconds},
-                  {"step_seconds", per_step}},
-                 mean_terms(interval_terms));
+      if (world.writes())
+        append_log(log,
+                   {{"step", done}, {"split", "train"}, {"lr", trainee.learning_rate(step)}, {"seconds", state.seconds},
+                    {"step_seconds", per_step}},
+                   mean_terms(interval_terms));
       interval_terms.clear();
       interval_seconds = 0;
     }
     if (every(done, options.validate_every) || (last && options.validate_every > 0)) validate(done);
-    if (every(done, options.checkpoint_every) || last) {
-      state.step = done;
-      save_run(trainee, checkpoint, state);
-    }
-    if (options.progress) options.progress(done, options.steps, result.last_train);
+    state.step = done;
+    if (world.writes() && (every(done, options.checkpoint_every) || last)) save_run(trainee, checkpoint, state);
+    if (world.writes() && options.progress) options.progress(done, options.steps, result.last_train);
   }
   result.steps = std::max(options.steps, result.first_step);
   const int64_t ran = result.steps - result.first_step;

@@ -10,7 +10,11 @@
 //
 // Determinism: before step k the loop seeds torch's generator and the trainer's sampler RNG
 // from (seed, k) alone, so no generator state has to be saved and a resumed run draws exactly
-// what the uninterrupted run would have drawn.
+// what the uninterrupted run would have drawn, with any number of processes.
+//
+// Several processes (distributed.h): each trains on its shard of every batch, the gradients and
+// the logged terms are averaged over them, validation runs in each (the same numbers), and rank
+// 0 alone writes config.json, the log and the checkpoint.
 #include <torch/torch.h>
 
 #include <nlohmann/json.hpp>
@@ -24,21 +28,42 @@
 
 #include "audio/features.h"
 #include "data/cache.h"
+#include "model/common/batch_shard.h"
 #include "motion/normalizer.h"
 #include "train/checkpoint.h"
+#include "train/distributed.h"
 
 namespace troupe::train {
 
 // Named scalars, e.g. {"loss", 0.12}, {"recon", 0.05}.
 using LossTerms = std::vector<std::pair<std::string, double>>;
 
-// What the loop needs from a network's trainer.
+// What one optimizer step gets from the loop.
+struct StepContext {
+  int64_t step = 0;
+  std::mt19937_64& rng;  // the step's sampler stream, the same in every process
+  const World& world;
+  GradientSync& gradients;
+
+  // This process's shard of a global batch of `batch` samples (all of it in one process).
+  model::BatchShard shard(int64_t batch) const { return model::BatchShard::of_rank(batch, world.rank(), world.size()); }
+  // Call after loss.backward(): the gradients become their means over the processes.
+  void average_gradients() const { gradients.finish(); }
+};
+
+// What the loop needs from a network's trainer. In data-parallel training every process runs
+// the same trainee on its shard of each batch (distributed.h).
 class Trainee {
  public:
   virtual ~Trainee() = default;
   virtual CheckpointFormat checkpoint_format() const = 0;
-  // One optimizer step with this step's sampler stream; returns the loss terms.
-  virtual LossTerms train_step(int64_t step, std::mt19937_64& rng) = 0;
+  // The parameters the optimizer trains (their gradients are averaged over the processes).
+  virtual std::vector<torch::Tensor> parameters() const = 0;
+  // One optimizer step: draws the global batch from context.rng, trains on context.shard of it
+  // (declared with a model::ShardScope around the forward pass), calls
+  // context.average_gradients() between backward and the optimizer; returns the loss terms of
+  // its shard.
+  virtual LossTerms train_step(const StepContext& context) = 0;
   virtual double learning_rate(int64_t step) const = 0;
   // Metrics on the validation split; empty when there is none.
   virtual LossTerms validate() = 0;
@@ -58,7 +83,9 @@ struct LoopOptions {
   int64_t validate_every = 500;    // 0: never
   uint64_t seed = 42;              // ignored on resume: the run keeps the seed it started with
   bool resume = false;             // continue from OUT/checkpoint.pt (an error when there is none)
-  // After every step: (steps done, total, this step's loss terms).
+  // The processes sharing the run (null: this one alone). Results do not depend on their number.
+  const World* world = nullptr;
+  // After every step, in the writing process: (steps done, total, this step's loss terms).
   std::function<void(int64_t, int64_t, const LossTerms&)> progress;
 };
 

@@ -74,14 +74,17 @@ diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const st
   return diffusion_.training_losses(data_.normalizer.normalize(batch.motion), batch.music, batch.present);
 }
 
-LossTerms MotionTrainer::train_step(int64_t step, std::mt19937_64& rng) {
-  const auto windows = sampler_.draw(rng, options_.batch);
+LossTerms MotionTrainer::train_step(const StepContext& context) {
+  const auto shard = context.shard(options_.batch);
+  const auto windows = shard.rows(sampler_.draw(context.rng, options_.batch));
   optimizer_.zero_grad();
+  const model::ShardScope scope(shard);
   const diffusion::MotionLosses loss = losses(split_, windows);
   loss.total.backward();
+  context.average_gradients();
   clip_gradients(model_->parameters(), options_.clip_grad_norm);
   optimizer_.step();
-  const double k = static_cast<double>(step);
+  const double k = static_cast<double>(context.step);
   ema_.update(*model_, std::min(options_.ema_beta, (1.0 + k) / (10.0 + k)));
   return terms_of(loss);
 }

@@ -47,7 +47,8 @@ class MotionTrainer : public Trainee {
   MotionTrainer(const data::DatasetCache& cache, const tcdiff::TcdiffConfig& config, const MotionTrainOptions& options);
 
   CheckpointFormat checkpoint_format() const override { return kMotionRunFormat; }
-  LossTerms train_step(int64_t step, std::mt19937_64& rng) override;
+  std::vector<torch::Tensor> parameters() const override { return model_->parameters(); }
+  LossTerms train_step(const StepContext& context) override;
   double learning_rate(int64_t) const override { return options_.lr; }
   LossTerms validate() override;
   void save(torch::serialize::OutputArchive& archive) const override;

@@ -4,14 +4,20 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "model/tcdiff/checkpoint.h"
+#include "core/error.h"
 #include "train/dbn_trainer.h"
+#include "train/launcher.h"
 #include "train/motion_trainer.h"
 
 namespace troupe::cli {
@@ -25,6 +31,9 @@ struct CommonOptions {
   double lr = 0, clip_grad = 0;
   uint64_t seed = 42;
   bool resume = false;
+  int nproc = 1;
+  std::string backend = "gloo";
+  int timeout = 60;
 };
 
 void add_common_options(CLI::App& cmd, CommonOptions& o) {
@@ -47,6 +56,51 @@ void add_common_options(CLI::App& cmd, CommonOptions& o) {
   cmd.add_option("--val-every", o.val_every, "Steps between validations on 'val' (default: --checkpoint-every)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--clip-grad", o.clip_grad, "Clip the gradient norm to this (default: off)")->check(CLI::PositiveNumber);
+  cmd.add_option("--nproc", o.nproc,
+                 "Data-parallel worker processes on this machine (several machines: torchrun's RANK, WORLD_SIZE, "
+                 "MASTER_ADDR, MASTER_PORT in the environment instead; docs/training.md)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd.add_option("--backend", o.backend, "c10d backend between processes: gloo (CPU) or nccl (CUDA builds)")
+      ->check(CLI::IsMember({"gloo", "nccl"}))
+      ->capture_default_str();
+  cmd.add_option("--timeout", o.timeout, "Seconds a process waits for the others before the run fails")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
+}
+
+// argv without --nproc and its value: what each worker runs.
+std::vector<std::string> worker_arguments(const std::vector<std::string>& arguments) {
+  std::vector<std::string> kept;
+  for (size_t i = 0; i < arguments.size(); ++i) {
+    if (arguments[i] == "--nproc") {
+      ++i;
+      continue;
+    }
+    if (arguments[i].rfind("--nproc=", 0) == 0) continue;
+    kept.push_back(arguments[i]);
+  }
+  return kept;
+}
+
+// With --nproc N (and not already a worker): starts the workers and returns true when they end.
+bool launched_workers(const CommonOptions& o, const GlobalOptions& global) {
+  if (o.nproc == 1) return false;
+  if (std::getenv("WORLD_SIZE") != nullptr)
+    throw Error("--nproc: WORLD_SIZE is already set (torchrun or a launcher started this process): leave --nproc out");
+  if (!train::distributed_available())
+    throw Error("--nproc: this build of Troupe has no c10d Gloo (libgloo-dev): it trains in one process only");
+  spdlog::info("starting {} worker processes", o.nproc);
+  const auto result = train::run_local_workers(o.nproc, worker_arguments(global.arguments));
+  if (!result.ok) throw Error("training stopped: " + result.problem);
+  return true;
+}
+
+train::WorldConfig world_config(const CommonOptions& o) {
+  auto config = train::WorldConfig::from_environment();
+  config.backend = o.backend;
+  config.timeout = std::chrono::seconds(o.timeout);
+  return config;
 }
 
 std::string format_terms(const train::LossTerms& terms) {
@@ -59,8 +113,9 @@ std::string format_terms(const train::LossTerms& terms) {
   return note;
 }
 
-void run(train::Trainee& trainee, const CommonOptions& o, bool quiet) {
+void run(train::Trainee& trainee, const CommonOptions& o, const train::World& world, bool quiet) {
   train::LoopOptions loop;
+  loop.world = &world;
   loop.out_dir = o.out;
   loop.steps = o.steps;
   loop.log_every = o.log_every;
@@ -68,12 +123,13 @@ void run(train::Trainee& trainee, const CommonOptions& o, bool quiet) {
   loop.validate_every = o.val_every > 0 ? o.val_every : o.checkpoint_every;
   loop.seed = o.seed;
   loop.resume = o.resume;
-  ProgressBar bar("training", static_cast<size_t>(o.steps), quiet);
+  ProgressBar bar("training", static_cast<size_t>(o.steps), quiet || !world.writes());
   loop.progress = [&bar](int64_t done, int64_t, const train::LossTerms& terms) {
     bar.update(static_cast<size_t>(done), format_terms(terms));
   };
   const train::LoopResult result = train::run_training(trainee, loop);
   bar.finish();
+  if (!world.writes()) return;
   spdlog::info("{}: steps {} to {} at {:.1f} ms/step", train::checkpoint_path(o.out), result.first_step, result.steps,
                1e3 * result.seconds_per_step);
   if (!result.last_validation.empty()) spdlog::info("validation: {}", format_terms(result.last_validation));
@@ -118,6 +174,8 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
                   "Weight of the Distance-Consistency loss (default: the preset's, 2; 0 trains without it)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &global] {
+    if (launched_workers(*opt, global)) return;
+    const train::World world(world_config(*opt));
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = dbn::DbnConfig::preset(opt->config);
     if (opt->lr > 0) config.learning_rate = opt->lr;
@@ -130,7 +188,7 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
     options.input_noise = opt->input_noise;
     torch::manual_seed(opt->seed);  // the initial weights
     train::DbnTrainer trainer(cache, config, options);
-    run(trainer, *opt, global.quiet);
+    run(trainer, *opt, world, global.quiet);
   });
 }
 
@@ -157,6 +215,8 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
   cmd->add_option("--ema-beta", opt->ema_beta, "EMA decay (default: 0.9999 paper, 0.999 tiny/small)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->callback([opt, &global] {
+    if (launched_workers(*opt, global)) return;
+    const train::World world(world_config(*opt));
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = tcdiff::tcdiff_preset(opt->config);
     config.fusion = tcdiff::parse_fusion_mode(opt->fusion);
@@ -171,7 +231,7 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
       config.dancers = opt->dancers > 0 ? opt->dancers : most_common_count(cache);
     torch::manual_seed(opt->seed);  // the initial weights
     train::MotionTrainer trainer(cache, config, options);
-    run(trainer, *opt, global.quiet);
+    run(trainer, *opt, world, global.quiet);
   });
 }
 

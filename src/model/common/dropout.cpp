@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/vector_clones.h"
+#include "model/common/batch_shard.h"
 #include "model/common/dropout_mask.h"
 
 namespace troupe::model {
@@ -41,15 +42,18 @@ torch::Tensor times_mask(const torch::Tensor& x, const MaskParameters& mask) {
 // attention weights).
 class SeededDropout : public torch::autograd::Function<SeededDropout> {
  public:
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double p, int64_t seed) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double p, int64_t seed,
+                               int64_t first) {
     ctx->saved_data["p"] = p;
     ctx->saved_data["seed"] = seed;
-    return times_mask(x.contiguous(), MaskParameters(p, static_cast<uint32_t>(seed)));
+    ctx->saved_data["first"] = first;
+    return times_mask(x.contiguous(), MaskParameters(p, static_cast<uint32_t>(seed), first));
   }
   static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
                                                torch::autograd::tensor_list grad_outputs) {
-    const MaskParameters mask(ctx->saved_data["p"].toDouble(), static_cast<uint32_t>(ctx->saved_data["seed"].toInt()));
-    return {times_mask(grad_outputs[0].contiguous(), mask), torch::Tensor(), torch::Tensor()};
+    const MaskParameters mask(ctx->saved_data["p"].toDouble(), static_cast<uint32_t>(ctx->saved_data["seed"].toInt()),
+                              ctx->saved_data["first"].toInt());
+    return {times_mask(grad_outputs[0].contiguous(), mask), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -66,16 +70,16 @@ DropoutImpl::DropoutImpl(double p) : p_(p) {
 torch::Tensor DropoutImpl::forward(const torch::Tensor& x) {
   if (!is_training() || p_ == 0.0) return x;
   if (!x.device().is_cpu()) return torch::dropout(x, p_, true);  // GPUs draw masks fast already
-  return apply_dropout(x, p_, draw_dropout_seed());
+  return apply_dropout(x, p_, draw_dropout_seed(), shard_first_element(x));
 }
 
 uint32_t draw_dropout_seed() {
   return static_cast<uint32_t>(torch::randint(int64_t{1} << 32, {1}, torch::kLong).item<int64_t>());
 }
 
-torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed) {
+torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed, int64_t first) {
   auto mask = torch::empty(x.sizes(), torch::kFloat);
-  const MaskParameters parameters(p, seed);
+  const MaskParameters parameters(p, seed, first);
   float* data = mask.data_ptr<float>();
   at::parallel_for(0, mask.numel(), 1 << 16, [&](int64_t begin, int64_t end) {
     fill_mask(parameters, begin, end, data);
@@ -83,9 +87,9 @@ torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed) {
   return mask;
 }
 
-torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed) {
-  if (x.scalar_type() == torch::kFloat) return SeededDropout::apply(x, p, static_cast<int64_t>(seed));
-  return x * dropout_mask(x, p, seed).to(x.scalar_type());
+torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed, int64_t first) {
+  if (x.scalar_type() == torch::kFloat) return SeededDropout::apply(x, p, static_cast<int64_t>(seed), first);
+  return x * dropout_mask(x, p, seed, first).to(x.scalar_type());
 }
 
 }  // namespace troupe::model

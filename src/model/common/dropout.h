@@ -8,6 +8,8 @@
 // checkpoints are unchanged): identity in eval mode, x * mask / (1 - p) in training.
 #include <torch/torch.h>
 
+#include <cstdint>
+
 namespace troupe::model {
 
 class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
@@ -26,11 +28,13 @@ TORCH_MODULE(Dropout);
 uint32_t draw_dropout_seed();
 
 // The mask itself: (shape of x) with 0 where dropped and 1 / (1 - p) where kept. 0 <= p < 1.
-torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed);
+// `first`: x's first element in a larger mask of the same seed (a shard of a global batch,
+// batch_shard.h); 0 for a mask of x alone.
+torch::Tensor dropout_mask(const torch::Tensor& x, double p, uint32_t seed, int64_t first = 0);
 
-// x * dropout_mask(x, p, seed) for a CPU tensor x, differentiable in x. For float32 the product
-// is made in one pass and the backward pass regenerates the mask from the seed, so no tensor as
-// large as x is kept for it.
-torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed);
+// x * dropout_mask(x, p, seed, first) for a CPU tensor x, differentiable in x. For float32 the
+// product is made in one pass and the backward pass regenerates the mask from the seed, so no
+// tensor as large as x is kept for it.
+torch::Tensor apply_dropout(const torch::Tensor& x, double p, uint32_t seed, int64_t first = 0);
 
 }  // namespace troupe::model

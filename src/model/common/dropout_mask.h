@@ -22,14 +22,16 @@ TROUPE_INLINE uint32_t element_hash(int64_t index, uint32_t seed) {
 }
 
 struct MaskParameters {
-  uint32_t seed, threshold;  // element i is kept when hash(seed, i) >= threshold
+  uint32_t seed, threshold;  // element i is kept when hash(seed, first + i) >= threshold
   float keep_scale;
-  MaskParameters(double p, uint32_t seed)
+  int64_t first;  // the mask's first element in the whole mask (batch_shard.h), 0 for all of it
+  MaskParameters(double p, uint32_t seed, int64_t first = 0)
       : seed(seed),
         threshold(static_cast<uint32_t>(std::ldexp(p, 32))),  // < 2^32 since p < 1
-        keep_scale(static_cast<float>(1.0 / (1.0 - p))) {}
+        keep_scale(static_cast<float>(1.0 / (1.0 - p))),
+        first(first) {}
   // 0 where element i is dropped, 1 / (1 - p) where it is kept.
-  TROUPE_INLINE float at(int64_t i) const { return element_hash(i, seed) >= threshold ? keep_scale : 0.0f; }
+  TROUPE_INLINE float at(int64_t i) const { return element_hash(first + i, seed) >= threshold ? keep_scale : 0.0f; }
 };
 
 }  // namespace troupe::model

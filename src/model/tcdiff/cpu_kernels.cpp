@@ -237,12 +237,13 @@ const float* bias_of(const torch::Tensor& bias, int64_t b, int64_t keys) {
 class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
  public:
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q, const torch::Tensor& k,
-                               const torch::Tensor& v, const torch::Tensor& bias, double dropout, int64_t seed) {
+                               const torch::Tensor& v, const torch::Tensor& bias, double dropout, int64_t seed,
+                               int64_t first_element) {
     const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
     auto out = torch::empty({batch, queries, heads, dim}, q.options());
     auto log_sum_exp = torch::empty({batch, heads, queries}, q.options());
     const auto out_heads = out.transpose(1, 2);  // (B, heads, Lq, d) over out's memory
-    const model::MaskParameters mask(dropout, static_cast<uint32_t>(seed));
+    const model::MaskParameters mask(dropout, static_cast<uint32_t>(seed), first_element);
     const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
     at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
       std::vector<float> buffer(static_cast<size_t>(std::min(kQueryBlock, queries) * keys));
@@ -266,6 +267,7 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     ctx->save_for_backward({q, k, v, bias, out, log_sum_exp});
     ctx->saved_data["dropout"] = dropout;
     ctx->saved_data["seed"] = seed;
+    ctx->saved_data["first"] = first_element;
     return out.flatten(2);
   }
 
@@ -275,7 +277,8 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
     const auto &q = saved[0], &k = saved[1], &v = saved[2], &bias = saved[3], &out = saved[4],
                &log_sum_exp = saved[5];
     const double dropout = ctx->saved_data["dropout"].toDouble();
-    const model::MaskParameters mask(dropout, static_cast<uint32_t>(ctx->saved_data["seed"].toInt()));
+    const model::MaskParameters mask(dropout, static_cast<uint32_t>(ctx->saved_data["seed"].toInt()),
+                                     ctx->saved_data["first"].toInt());
     const int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
     const auto heads_of = [&](const torch::Tensor& rows) { return rows.view({batch, -1, heads, dim}).transpose(1, 2); };
     const auto d_out = heads_of(grad_outputs[0].contiguous()), out_heads = heads_of(out);
@@ -318,7 +321,7 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
         }
       }
     });
-    return {dq_heads, dk_heads, dv_heads, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+    return {dq_heads, dk_heads, dv_heads, torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -364,7 +367,7 @@ bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) { return c
 bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors) { return cpu_tensors_of(torch::kBFloat16, tensors); }
 
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                                const torch::Tensor& key_bias, double dropout, uint32_t seed) {
+                                const torch::Tensor& key_bias, double dropout, uint32_t seed, int64_t first_element) {
   // libtorch 1.13's custom functions take no undefined tensors: no bias is an empty one.
   const auto bias = key_bias.defined() ? key_bias.to(torch::kFloat).contiguous()
                                        : torch::empty({0}, q.options().dtype(torch::kFloat));
@@ -372,7 +375,7 @@ torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, 
     TORCH_CHECK(!torch::GradMode::is_enabled() && dropout == 0.0, "blocked_attention: bf16 is for inference only");
     return blocked_attention_bf16_inference(q, k, v, bias);
   }
-  return BlockedAttention::apply(q, k, v, bias, dropout, static_cast<int64_t>(seed));
+  return BlockedAttention::apply(q, k, v, bias, dropout, static_cast<int64_t>(seed), first_element);
 }
 
 torch::Tensor layer_norm_bf16(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,

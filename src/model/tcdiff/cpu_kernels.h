@@ -24,15 +24,16 @@ bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors);
 // product by its sum of weights, so no score tensor is ever allocated. Only each row's log-sum-exp is kept: the backward pass
 // recomputes a block's weights from it, as flash attention does.
 // Dropout (probability `dropout`, 0 for none) is model::Dropout's counter-based mask of the
-// (B, heads, Lq, Lk) weights with `seed`, the mask apply_dropout(weights, dropout, seed) uses,
-// regenerated block by block.
+// (B, heads, Lq, Lk) weights with `seed`, the mask apply_dropout(weights, dropout, seed,
+// first_element) uses, regenerated block by block.
 // q (B, heads, Lq, d) already scaled, k and v (B, heads, Lk, d), key_bias (B, Lk) added to every
 // query's scores (0 or -inf) or undefined -> (B, Lq, heads * d), the heads side by side.
 // Differentiable in q, k and v when they are float32. bfloat16 tensors are for inference (no
 // gradients, no dropout): the products run in bf16 on oneDNN, each row's softmax in float, and the
 // weights are rounded to bf16 once, already normalised.
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                                const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0);
+                                const torch::Tensor& key_bias, double dropout = 0.0, uint32_t seed = 0,
+                                int64_t first_element = 0);
 
 // LayerNorm over the last dimension of a bf16 x, with weight and bias (that dimension's size, any
 // floating type): each row is normalised in float and rounded once, in one pass, without the float

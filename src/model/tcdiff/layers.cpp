@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "model/common/batch_shard.h"
 #include "model/tcdiff/cpu_kernels.h"
 
 namespace troupe::tcdiff {
@@ -78,7 +79,10 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   // On the CPU in float32 the scores are never materialised, in sampling or in training.
   if (cpu_float32({&q, &k, &v}) || (!is_training() && !torch::GradMode::is_enabled() && cpu_bf16({&q, &k, &v}))) {
     const double dropout = is_training() ? attention_dropout_->probability() : 0.0;
-    return to_out_(blocked_attention(q, k, v, key_bias, dropout, dropout > 0.0 ? model::draw_dropout_seed() : 0));
+    if (dropout == 0.0) return to_out_(blocked_attention(q, k, v, key_bias));
+    // The weights' mask, (B, heads, Lq, Lk), numbered within the global batch.
+    const int64_t first = model::shard_first_element(q.size(0), q.size(0) * q.size(1) * q.size(2) * k.size(2));
+    return to_out_(blocked_attention(q, k, v, key_bias, dropout, model::draw_dropout_seed(), first));
   }
   auto scores = torch::matmul(q, k.transpose(-1, -2));  // (B, h, Lq, Lk)
   if (key_bias.defined()) {

@@ -1,2 +1,2 @@
-troupe_add_gtest(troupe_model_common_tests SOURCES dropout_test.cpp rows_test.cpp vector_math_test.cpp LIBS troupe_model_common)
+troupe_add_gtest(troupe_model_common_tests SOURCES batch_shard_test.cpp dropout_test.cpp rows_test.cpp vector_math_test.cpp LIBS troupe_model_common)
 troupe_use_torch(troupe_model_common_tests)

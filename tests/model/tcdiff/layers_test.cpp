@@ -83,6 +83,19 @@ TEST(MultiHeadAttention, GradientsEqualTheTextbookFormulas) {
   }
 }
 
+// A data-parallel shard of the batch (its first element given) drops what the whole batch's
+// attention drops in those samples.
+TEST(BlockedAttention, DropoutOfAShardIsTheWholeBatchsInItsSamples) {
+  torch::manual_seed(4);
+  const auto q = torch::randn({2, 3, 40, 8}), k = torch::randn({2, 3, 30, 8}), v = torch::randn({2, 3, 30, 8});
+  const auto whole = blocked_attention(q, k, v, {}, 0.3, 77);
+  const auto second = blocked_attention(q.narrow(0, 1, 1), k.narrow(0, 1, 1), v.narrow(0, 1, 1), {}, 0.3, 77,
+                                        3 * 40 * 30);
+  EXPECT_TRUE(torch::allclose(second, whole.narrow(0, 1, 1), 1e-6, 1e-6));
+  EXPECT_FALSE(torch::allclose(blocked_attention(q.narrow(0, 1, 1), k.narrow(0, 1, 1), v.narrow(0, 1, 1), {}, 0.3, 77),
+                               whole.narrow(0, 1, 1), 1e-3, 1e-3));  // numbered from 0, the mask differs
+}
+
 // Dropout inside the blocked attention is apply_dropout's mask of the full weights, in the
 // forward pass and, regenerated, in the backward pass. 1100 queries: more than one block in
 // both passes (256 forward, 1024 backward), so dK and dV sum over blocks.
