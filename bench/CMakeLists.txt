@@ -22,3 +22,6 @@ troupe_add_bench(bench_audio SOURCES bench_audio.cpp LIBS troupe_audio)
 
 troupe_add_bench(bench_tcdiff SOURCES bench_tcdiff.cpp LIBS troupe_trainers troupe_synth)
 troupe_use_torch(bench_tcdiff)
+
+troupe_add_bench(bench_data_parallel SOURCES bench_data_parallel.cpp LIBS troupe_distributed troupe_tcdiff)
+troupe_use_torch(bench_data_parallel)
