@@ -9,6 +9,7 @@
 #include "core/vector_clones.h"
 #include "model/common/batch_shard.h"
 #include "model/common/dropout_mask.h"
+#include "model/common/ops.h"
 
 namespace troupe::model {
 
@@ -69,7 +70,7 @@ DropoutImpl::DropoutImpl(double p) : p_(p) {
 
 torch::Tensor DropoutImpl::forward(const torch::Tensor& x) {
   if (!is_training() || p_ == 0.0) return x;
-  if (!x.device().is_cpu()) return torch::dropout(x, p_, true);  // GPUs draw masks fast already
+  if (!ops::counter_based_dropout(x)) return torch::dropout(x, p_, true);  // GPUs draw masks fast already
   return apply_dropout(x, p_, draw_dropout_seed(), shard_first_element(x));
 }
 

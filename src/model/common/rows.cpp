@@ -5,15 +5,13 @@
 
 #include <vector>
 
+#include "model/common/ops.h"
+
 namespace troupe::model {
 
 namespace {
 // Below this many rows per thread a chunk's work is too small to pay for the split.
 constexpr int64_t kMinRowsPerChunk = 32;
-
-bool splits_over_threads(const torch::Device& device) {
-  return !torch::GradMode::is_enabled() && device.is_cpu() && !at::in_parallel_region();
-}
 
 // part over `chunks` consecutive ranges of rows covering [0, count), one task each, in parallel.
 // Inside the parallel region libtorch, oneDNN and OpenBLAS run each task's operations on its thread.
@@ -45,7 +43,7 @@ torch::Tensor map_row_chunks(const torch::Tensor& rows, const torch::Tensor& mor
               more_rows.size(0), " rows");
   const int64_t count = rows.size(0);
   const int64_t chunks =
-      splits_over_threads(rows.device()) ? std::min<int64_t>(at::get_num_threads(), count / kMinRowsPerChunk) : 1;
+      ops::split_over_threads(rows.device()) ? std::min<int64_t>(at::get_num_threads(), count / kMinRowsPerChunk) : 1;
   return map_ranges(count, chunks, [&](int64_t first, int64_t size) {
     return layer(rows.narrow(0, first, size), more_rows.narrow(0, first, size));
   });
@@ -54,7 +52,7 @@ torch::Tensor map_row_chunks(const torch::Tensor& rows, const torch::Tensor& mor
 torch::Tensor map_batch_per_thread(const torch::Device& device, int64_t count,
                                    const std::function<torch::Tensor(int64_t first, int64_t size)>& part) {
   const int64_t threads = at::get_num_threads();
-  const bool splits = splits_over_threads(device) && threads > 1 && count % threads == 0;
+  const bool splits = ops::split_over_threads(device) && threads > 1 && count % threads == 0;
   return map_ranges(count, splits ? threads : 1, part);
 }
 

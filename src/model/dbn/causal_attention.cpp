@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "model/common/ops.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/causal_attention_kernel.h"
 
@@ -162,14 +163,6 @@ class FusedCausalAttention : public torch::autograd::Function<FusedCausalAttenti
   }
 };
 
-bool fused_kernel_applies(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                          const torch::Tensor& lag_bias) {
-  for (const auto* t : {&q, &k, &v, &lag_bias}) {
-    if (!t->device().is_cpu() || t->scalar_type() != torch::kFloat) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 torch::Tensor causal_trajectory_attention_reference(const torch::Tensor& q, const torch::Tensor& k,
@@ -206,7 +199,7 @@ torch::Tensor causal_trajectory_attention_reference(const torch::Tensor& q, cons
 
 torch::Tensor causal_trajectory_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                           const torch::Tensor& lag_bias, const torch::Tensor& present, int64_t frames) {
-  if (!fused_kernel_applies(q, k, v, lag_bias)) {
+  if (!ops::causal_attention_kernel(q, k, v, lag_bias)) {
     return causal_trajectory_attention_reference(q, k, v, lag_bias, present, frames);
   }
   const auto keys = present.defined() ? present : torch::ones({q.size(0), k.size(2) / frames}, torch::kBool);

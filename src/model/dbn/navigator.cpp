@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "model/common/rows.h"
+#include "model/common/ops.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/causal_attention.h"
 #include "model/dbn/temporal_lstm.h"
@@ -86,7 +87,7 @@ torch::Tensor last_frames(const torch::Tensor& tokens, int64_t frames, int64_t c
 torch::Tensor TrajectoryAttentionImpl::forward(const torch::Tensor& tokens, const torch::Tensor& music, int64_t frames,
                                                const torch::Tensor& present, int64_t outputs) {
   const auto count = outputs > 0 ? outputs : frames;
-  if (count == frames && !is_training() && !torch::GradMode::is_enabled()) {
+  if (count == frames && ops::every_frame_attention(is_training())) {
     return forward_every_frame(tokens, music, frames, present);
   }
   const auto normed = norm_attention_(tokens);

@@ -2,17 +2,12 @@
 
 #include <ATen/Parallel.h>
 
+#include "model/common/ops.h"
 #include "model/dbn/lstm_kernel.h"
 
 namespace troupe::dbn {
 
 namespace {
-
-bool kernel_applies(const torch::nn::LSTM& lstm, const torch::Tensor& paths) {
-  return !torch::GradMode::is_enabled() && paths.device().is_cpu() && paths.scalar_type() == torch::kFloat &&
-         lstm->options.batch_first() && lstm->options.bias() && !lstm->options.bidirectional() &&
-         lstm->options.proj_size() == 0 && (lstm->options.dropout() == 0.0 || !lstm->is_training());
-}
 
 // One layer: the input projections of all steps in one matrix product, then the recurrence,
 // sequences in parallel.
@@ -35,7 +30,7 @@ torch::Tensor lstm_layer(const torch::Tensor& input, const torch::Tensor& w_ih, 
 }  // namespace
 
 torch::Tensor run_temporal_lstm(torch::nn::LSTM& lstm, const torch::Tensor& paths) {
-  if (!kernel_applies(lstm, paths)) return std::get<0>(lstm->forward(paths));
+  if (!ops::lstm_kernel(lstm->options, lstm->is_training(), paths)) return std::get<0>(lstm->forward(paths));
   const auto weights = lstm->all_weights();  // per layer: w_ih, w_hh, b_ih, b_hh
   auto h = paths.contiguous();
   for (size_t layer = 0; layer + 3 < weights.size(); layer += 4) {

@@ -354,17 +354,7 @@ torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const tor
   return out.flatten(2);
 }
 
-bool cpu_tensors_of(torch::Dtype dtype, std::initializer_list<const torch::Tensor*> tensors) {
-  for (const auto* t : tensors) {
-    if (!t->device().is_cpu() || t->scalar_type() != dtype) return false;
-  }
-  return true;
-}
 }  // namespace
-
-bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors) { return cpu_tensors_of(torch::kFloat, tensors); }
-
-bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors) { return cpu_tensors_of(torch::kBFloat16, tensors); }
 
 torch::Tensor blocked_attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                 const torch::Tensor& key_bias, double dropout, uint32_t seed, int64_t first_element) {

@@ -7,10 +7,7 @@
 
 namespace troupe::tcdiff {
 
-// Whether all these tensors are CPU float32, the tensors the fast paths below take.
-bool cpu_float32(std::initializer_list<const torch::Tensor*> tensors);
-// Whether all these tensors are CPU bfloat16, which blocked_attention takes for inference.
-bool cpu_bf16(std::initializer_list<const torch::Tensor*> tensors);
+// When each applies: model/common/ops.h.
 
 // Attention, one block of queries at a time:
 //

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "model/common/batch_shard.h"
+#include "model/common/ops.h"
 #include "model/tcdiff/cpu_kernels.h"
 
 namespace troupe::tcdiff {
@@ -16,10 +17,7 @@ Rotary Rotary::at_positions(const torch::Tensor& positions, int64_t head_dim) {
 }
 
 torch::Tensor Rotary::apply(const torch::Tensor& x) const {
-  const bool bf16_inference = x.scalar_type() == torch::kBFloat16 && !torch::GradMode::is_enabled();
-  if (cpu_float32({&cos, &sin}) && x.is_cpu() && (x.scalar_type() == torch::kFloat || bf16_inference)) {
-    return rotate_pairs(x, cos, sin);
-  }
+  if (ops::rotate_pairs_kernel(x, cos, sin)) return rotate_pairs(x, cos, sin);
   // rotate_half pairs channels (2i, 2i+1) -> (-x_{2i+1}, x_{2i}).
   const auto pairs = x.unflatten(-1, {x.size(-1) / 2, 2});
   const auto rotated = torch::stack({-pairs.select(-1, 1), pairs.select(-1, 0)}, -1).flatten(-2);
@@ -77,7 +75,7 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
   const auto q = rotary_q.scaled(scale).apply(split_heads(to_q_(queries)));
   const auto &k = keys_values.k, &v = keys_values.v;
   // On the CPU in float32 the scores are never materialised, in sampling or in training.
-  if (cpu_float32({&q, &k, &v}) || (!is_training() && !torch::GradMode::is_enabled() && cpu_bf16({&q, &k, &v}))) {
+  if (ops::blocked_attention_kernel(q, k, v, is_training())) {
     const double dropout = is_training() ? attention_dropout_->probability() : 0.0;
     if (dropout == 0.0) return to_out_(blocked_attention(q, k, v, key_bias));
     // The weights' mask, (B, heads, Lq, Lk), numbered within the global batch.
@@ -94,21 +92,17 @@ torch::Tensor MultiHeadAttentionImpl::attend(const torch::Tensor& queries, const
 }
 
 torch::Tensor LinearOneDnnImpl::forward(const torch::Tensor& x) {
-  const bool bf16 = cpu_bf16({&x, &weight});
-  if (torch::GradMode::is_enabled() || !torch::hasMKLDNN() || !bias.defined() || !(bf16 || cpu_float32({&x, &weight}))) {
-    return torch::nn::LinearImpl::forward(x);
-  }
+  if (!ops::linear_on_onednn(x, weight, bias)) return torch::nn::LinearImpl::forward(x);
   auto sizes = x.sizes().vec();
   sizes.back() = weight.size(0);
   const auto rows = x.reshape({-1, x.size(-1)}).contiguous();
-  if (bf16) return torch::addmm(bias, rows, weight.t()).view(sizes);
+  if (x.scalar_type() == torch::kBFloat16) return torch::addmm(bias, rows, weight.t()).view(sizes);
   return torch::mkldnn_linear(rows.to_mkldnn(), weight, bias).to_dense().view(sizes);
 }
 
 torch::Tensor LayerNormFp32Impl::forward(const torch::Tensor& x) {
   if (x.scalar_type() == torch::kFloat32) return torch::nn::LayerNormImpl::forward(x);
-  if (!torch::GradMode::is_enabled() && cpu_bf16({&x}) && options.normalized_shape().size() == 1 &&
-      weight.defined() && bias.defined()) {
+  if (ops::layer_norm_bf16_kernel(x, static_cast<int64_t>(options.normalized_shape().size()), weight, bias)) {
     return layer_norm_bf16(x, weight, bias, options.eps());
   }
   const auto fp32 = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat32) : t; };
@@ -126,9 +120,7 @@ torch::Tensor FilmImpl::forward(const torch::Tensor& y, const torch::Tensor& tim
 }
 
 torch::Tensor FilmImpl::residual_add(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& time) {
-  const bool fused = !torch::GradMode::is_enabled() && x.dim() == 3 && y.sizes() == x.sizes() &&
-                     (cpu_float32({&x, &y, &time}) || cpu_bf16({&x, &y, &time}));
-  if (!fused) return x + forward(y, time);
+  if (!ops::film_residual_kernel(x, y, time)) return x + forward(y, time);
   return film_residual(x, y, to_scale_shift_(mish_in_fp32(time)));
 }
 
