@@ -1,5 +1,5 @@
 # build/troupe: git-style subcommands, one file each under commands/.
-add_executable(troupe main.cpp progress.cpp
+add_executable(troupe main.cpp progress.cpp device_option.cpp
   commands/generate.cpp commands/trajectories.cpp commands/synth.cpp commands/data.cpp commands/train.cpp commands/export.cpp
   commands/view.cpp commands/features.cpp commands/beats.cpp commands/model.cpp commands/inspect.cpp
   commands/skeleton.cpp commands/eval.cpp)

@@ -14,6 +14,9 @@ struct GlobalOptions {
   std::vector<std::string> arguments;  // argv[1..] as given (train --nproc starts workers with them)
 };
 
+// --device cpu|cuda|cuda:N on `cmd`, checked when parsed (model/common/device.h).
+void add_device_option(CLI::App& cmd, std::string& device);
+
 void add_demo_command(CLI::App& app, const GlobalOptions& global);
 void add_generate_command(CLI::App& app, const GlobalOptions& global);
 void add_trajectories_command(CLI::App& app, const GlobalOptions& global);

@@ -22,6 +22,11 @@ int64_t Models::min_dancers() const {
   return fixed_count ? c.dancers : 1;
 }
 
+void Models::to(const torch::Device& device) {
+  dbn.model->to(device);
+  motion.model->to(device);
+}
+
 int64_t Models::denoiser_dancers(int64_t dancers) const {
   const auto& c = motion.model->config();
   return c.fusion == tcdiff::FusionMode::kPaper ? c.dancers : dancers;

@@ -30,6 +30,7 @@ struct Models {
   // fixed count (those beyond `dancers` are padding, which it was trained to ignore with
   // `troupe data prepare --pad-to`), otherwise `dancers`.
   int64_t denoiser_dancers(int64_t dancers) const;
+  void to(const torch::Device& device);  // both networks
 };
 
 // Throws Error naming the directory or file: missing files, another format version, or two

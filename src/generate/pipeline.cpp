@@ -110,11 +110,11 @@ torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string
   }
   const motion::Normalizer& normalizer = models.dbn.data.normalizer;
   const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
-  const auto music = song_music_track(song, frames, feature_options(models), source);
-  const auto metres = dbn::generate_trajectories(models.dbn.model, xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32),
-                                                 music, frames, &normalizer,
-                                                 &options.floor_limits);
-  return metres[0].to(torch::kFloat64);
+  const auto music = song_music_track(song, frames, feature_options(models), source).to(options.device);
+  const auto normalized_seed = xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32).to(options.device);
+  const auto metres =
+      dbn::generate_trajectories(models.dbn.model, normalized_seed, music, frames, &normalizer, &options.floor_limits);
+  return metres[0].to(torch::kCPU, torch::kFloat64);
 }
 
 // Writes a window's sample (1, C, L, 151) at `start`, cross-fading its first `overlap` frames
@@ -138,25 +138,28 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
   const data::CacheOptions features = feature_options(models);
   const int64_t window = features.window, frames = requested.size(1);
   const int64_t dancers = models.denoiser_dancers(options.dancers);  // padding included
-  const auto present = model::first_present(1, options.dancers, dancers);
+  auto present = model::first_present(1, options.dancers, dancers);
+  if (present.defined()) present = present.to(options.device);
   const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
-  const auto trajectory = data::pad_dancers(
-      xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1);  // (1, C, T, 2)
+  const auto trajectory =
+      data::pad_dancers(xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1)
+          .to(options.device);  // (1, C, T, 2)
   diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer, options.precision);
-  auto motion = torch::zeros({1, dancers, frames, motion::kFrameDim}, torch::kFloat32);
+  auto motion = torch::zeros({1, dancers, frames, motion::kFrameDim}, torch::TensorOptions().device(options.device));
   const std::vector<int64_t> starts = covering_starts(frames, window, window - options.overlap_frames);
   int64_t generated_until = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
     const int64_t start = starts[k];
     const auto known = k == 0 ? torch::Tensor() : motion.narrow(2, start, generated_until - start);
-    const auto sample = diffusion.sample(window_music(song, start, features, source), trajectory.narrow(2, start, window),
+    const auto sample = diffusion.sample(window_music(song, start, features, source).to(options.device),
+                                         trajectory.narrow(2, start, window),
                                          diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
                                          known, present);
     write_window(motion, sample, start, generated_until - start);
     generated_until = start + window;
     if (options.progress) options.progress("motion", k + 1, starts.size());
   }
-  return motion[0].narrow(0, 0, options.dancers);
+  return motion[0].narrow(0, 0, options.dancers).cpu();
 }
 
 }  // namespace
@@ -176,6 +179,7 @@ int64_t song_frames(const audio::Audio& song, int64_t window, const std::string&
 torch::Tensor floor_trajectories(const audio::Audio& song, const std::string& source, Models& models,
                                  const GenerateOptions& options) {
   check_dancers(models, options.dancers);
+  models.to(options.device);
   const int64_t frames = song_frames(song, models.motion.data.window, source);
   return options.plan ? planned_trajectories(*options.plan, options.dancers, frames)
                       : navigator_trajectories(song, source, models, options, frames);

@@ -51,6 +51,7 @@ struct GenerateOptions {
   std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
   double seed_spacing = 1.2;
   dbn::FloorLimits floor_limits;  // the DBN's trajectories keep to them (a plan has its own)
+  torch::Device device = torch::kCPU;  // where both networks run (model/common/device.h)
   // (stage, done, total): "trajectories" once, "motion" per window.
   std::function<void(const std::string&, size_t, size_t)> progress;
 };

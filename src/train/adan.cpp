@@ -119,7 +119,8 @@ void Adan::load(torch::serialize::InputArchive& archive, const std::string& key)
     archive.read(prefix + "previous_grad", s.previous_grad);
     if (s.m.sizes() != parameters_[i].sizes())
       throw Error("optimizer state '" + prefix + "m' does not match its parameter's shape");
-    states_[i] = s;
+    const auto on_parameter = [&](const torch::Tensor& t) { return t.to(parameters_[i].device()); };
+    states_[i] = {on_parameter(s.m), on_parameter(s.v), on_parameter(s.n), on_parameter(s.previous_grad)};
   }
 }
 

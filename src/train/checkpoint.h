@@ -105,7 +105,7 @@ template <class Read>
 auto load_checkpoint(const std::string& path, const CheckpointFormat& format, Read&& read) {
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path);
+    archive.load_from(path, torch::kCPU);  // whatever device wrote it; trainers move what they load
   } catch (const std::exception&) {  // c10::Error, and what libtorch's readers throw of their own
     fail_file(path, "not a readable checkpoint (missing, truncated or corrupt)");
   }

@@ -74,7 +74,8 @@ std::map<int64_t, torch::Tensor> windows_by_real_count(const torch::Tensor& pres
   std::map<int64_t, std::vector<int64_t>> groups;
   for (int64_t b = 0; b < real.size(0); ++b) groups[real[b].item<int64_t>()].push_back(b);
   std::map<int64_t, torch::Tensor> indices;
-  for (const auto& [count, windows] : groups) indices[count] = torch::tensor(windows, torch::kLong);
+  const auto options = torch::TensorOptions().dtype(torch::kLong).device(present.device());
+  for (const auto& [count, windows] : groups) indices[count] = torch::tensor(windows, options);
   return indices;
 }
 
@@ -107,7 +108,7 @@ DbnTrainer::DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& co
       split_(training_split(cache)),
       sampler_(cache, split_, trainable_counts(cache, split_, config.max_dancers)),
       validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
-      model_(config),
+      model_(on_device(dbn::DanceBeatNavigator(config), options.device)),
       optimizer_(dbn::make_optimizer(model_)) {
   model_->train();
 }
@@ -118,7 +119,9 @@ DbnTrainer::TrajectoryBatch DbnTrainer::trajectories(const std::string& split,
   const auto root = [](const torch::Tensor& motion) {
     return motion.narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
   };
-  return {root(data_.normalizer.normalize(batch.motion)), root(batch.motion), batch.music, batch.present};
+  const auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(options_.device) : t; };
+  return {on_device(root(data_.normalizer.normalize(batch.motion))), on_device(root(batch.motion)),
+          on_device(batch.music), on_device(batch.present)};
 }
 
 double DbnTrainer::learning_rate(int64_t step) const {

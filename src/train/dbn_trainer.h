@@ -39,6 +39,7 @@ struct DbnTrainOptions {
   double input_noise = 0;
   int64_t validation_windows = 64;
   double close_distance = 0.4;  // metres: closer pairs count as collisions in validation
+  torch::Device device = torch::kCPU;  // where the DBN trains (model/common/device.h)
 };
 
 class DbnTrainer : public Trainee {

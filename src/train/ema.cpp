@@ -46,7 +46,7 @@ void Ema::load(torch::serialize::InputArchive& archive, const std::string& key) 
       torch::Tensor stored;
       archive.read(name, stored);
       if (stored.sizes() != tensors[i].sizes()) throw Error("EMA tensor '" + name + "' does not match the model");
-      tensors[i] = stored;
+      tensors[i] = stored.to(tensors[i].device());  // checkpoints load on the CPU
     }
   };
   read_all(parameters_, ".p");

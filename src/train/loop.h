@@ -157,6 +157,14 @@ nlohmann::json config_json(const Config& config) {
 }
 nlohmann::json cache_json(const data::DatasetCache& cache);
 
+// A module holder moved to `device` (for member initializers, before an optimizer takes its
+// parameters).
+template <class ModuleHolder>
+ModuleHolder on_device(ModuleHolder module, const torch::Device& device) {
+  module->to(device);
+  return module;
+}
+
 // Copies parameters and buffers between two modules of the same architecture (a loaded
 // checkpoint into the live model, whose tensors the optimizer holds).
 void copy_weights(const torch::nn::Module& from, torch::nn::Module& to);

@@ -60,7 +60,7 @@ MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::Tcdi
       options_(options),
       data_(TrainingData::of(cache)),
       split_(training_split(cache)),
-      model_(fitted_config(config, cache)),
+      model_(on_device(tcdiff::Denoiser(fitted_config(config, cache)), options.device)),
       diffusion_(model_, data_.normalizer),
       sampler_(cache, split_, counts_to_train(model_->config(), cache, split_, options.dancers)),
       validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
@@ -71,7 +71,9 @@ MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::Tcdi
 
 diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const std::vector<int64_t>& windows) {
   const data::WindowBatch batch = cache_.batch(split, windows);
-  return diffusion_.training_losses(data_.normalizer.normalize(batch.motion), batch.music, batch.present);
+  const auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(options_.device) : t; };
+  return diffusion_.training_losses(on_device(data_.normalizer.normalize(batch.motion)), on_device(batch.music),
+                                    on_device(batch.present));
 }
 
 LossTerms MotionTrainer::train_step(const StepContext& context) {

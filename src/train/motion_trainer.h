@@ -33,6 +33,7 @@ struct MotionTrainOptions {
   double clip_grad_norm = 0;        // 0: off (the official trainer does not clip)
   std::vector<int64_t> dancers;     // dancer counts to train on; empty: every count the model serves
   int64_t validation_windows = 32;
+  torch::Device device = torch::kCPU;  // where the denoiser trains (model/common/device.h)
 };
 
 // The defaults for a preset: "paper" keeps the official lr 5e-5 and beta 0.9999; "small"

@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "generate/output.h"
 #include "generate/report.h"
+#include "model/common/device.h"
 #include "synth/music.h"
 
 namespace troupe::cli {
@@ -31,6 +32,7 @@ struct Options {
   generate::GenerateOptions generate;
   bool json = false;
   bool no_blend = false;
+  std::string device = "cpu";
 };
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -57,6 +59,7 @@ void print_summary(const nlohmann::json& report, const std::string& out) {
 // Song -> output folder; what both commands do once they have a song.
 void run(const audio::Audio& song, const std::string& source, Options& opt, const std::string& plan_text,
          const GlobalOptions& global) {
+  opt.generate.device = model::parse_device(opt.device);
   std::map<std::string, double> seconds;
   auto start = Clock::now();
   generate::Models models = generate::load_models(opt.model);
@@ -115,6 +118,7 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
                   "Frames each motion window shares with the previous one (inpainted, then cross-faded)")
       ->capture_default_str();
   cmd->add_option("--model", opt->model, "Model directory (default: the bundled model, or $TROUPE_MODEL)");
+  add_device_option(*cmd, opt->device);
   cmd->add_option("--min-distance", opt->generate.floor_limits.min_distance,
                   "Closest allowed root distance (m): the DBN's trajectories keep it, the report checks it")
       ->check(CLI::PositiveNumber)

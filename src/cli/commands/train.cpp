@@ -16,6 +16,7 @@
 #include "cli/progress.h"
 #include "model/tcdiff/checkpoint.h"
 #include "core/error.h"
+#include "model/common/device.h"
 #include "train/dbn_trainer.h"
 #include "train/launcher.h"
 #include "train/motion_trainer.h"
@@ -32,8 +33,9 @@ struct CommonOptions {
   uint64_t seed = 42;
   bool resume = false;
   int nproc = 1;
-  std::string backend = "gloo";
+  std::string backend;  // default: by device
   int timeout = 60;
+  std::string device = "cpu";
 };
 
 void add_common_options(CLI::App& cmd, CommonOptions& o) {
@@ -61,9 +63,9 @@ void add_common_options(CLI::App& cmd, CommonOptions& o) {
                  "MASTER_ADDR, MASTER_PORT in the environment instead; docs/training.md)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  cmd.add_option("--backend", o.backend, "c10d backend between processes: gloo (CPU) or nccl (CUDA builds)")
-      ->check(CLI::IsMember({"gloo", "nccl"}))
-      ->capture_default_str();
+  cmd.add_option("--backend", o.backend, "c10d backend between processes (default: gloo on cpu, nccl on cuda)")
+      ->check(CLI::IsMember({"gloo", "nccl"}));
+  add_device_option(cmd, o.device);
   cmd.add_option("--timeout", o.timeout, "Seconds a process waits for the others before the run fails")
       ->check(CLI::Range(1, 86400))
       ->capture_default_str();
@@ -96,11 +98,16 @@ bool launched_workers(const CommonOptions& o, const GlobalOptions& global) {
   return true;
 }
 
-train::WorldConfig world_config(const CommonOptions& o) {
+train::WorldConfig world_config(const CommonOptions& o, const torch::Device& device) {
   auto config = train::WorldConfig::from_environment();
-  config.backend = o.backend;
+  config.backend = !o.backend.empty() ? o.backend : device.is_cuda() ? "nccl" : "gloo";
   config.timeout = std::chrono::seconds(o.timeout);
   return config;
+}
+
+// The process's device: --device, with plain cuda meaning the local rank's GPU.
+torch::Device training_device(const CommonOptions& o) {
+  return model::worker_device(model::parse_device(o.device), train::WorldConfig::from_environment().local_rank);
 }
 
 std::string format_terms(const train::LossTerms& terms) {
@@ -174,8 +181,9 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
                   "Weight of the Distance-Consistency loss (default: the preset's, 2; 0 trains without it)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &global] {
+    const torch::Device device = training_device(*opt);
     if (launched_workers(*opt, global)) return;
-    const train::World world(world_config(*opt));
+    const train::World world(world_config(*opt, device));
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = dbn::DbnConfig::preset(opt->config);
     if (opt->lr > 0) config.learning_rate = opt->lr;
@@ -186,6 +194,7 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
     options.lr_milestone = opt->lr_milestone;
     options.clip_grad_norm = opt->clip_grad;
     options.input_noise = opt->input_noise;
+    options.device = device;
     torch::manual_seed(opt->seed);  // the initial weights
     train::DbnTrainer trainer(cache, config, options);
     run(trainer, *opt, world, global.quiet);
@@ -215,8 +224,9 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
   cmd->add_option("--ema-beta", opt->ema_beta, "EMA decay (default: 0.9999 paper, 0.999 tiny/small)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->callback([opt, &global] {
+    const torch::Device device = training_device(*opt);
     if (launched_workers(*opt, global)) return;
-    const train::World world(world_config(*opt));
+    const train::World world(world_config(*opt, device));
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = tcdiff::tcdiff_preset(opt->config);
     config.fusion = tcdiff::parse_fusion_mode(opt->fusion);
@@ -227,6 +237,7 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
     if (opt->ema_beta > 0) options.ema_beta = opt->ema_beta;
     options.clip_grad_norm = opt->clip_grad;
     if (opt->dancers > 0) options.dancers = {opt->dancers};
+    options.device = device;
     if (config.fusion == tcdiff::FusionMode::kPaper)
       config.dancers = opt->dancers > 0 ? opt->dancers : most_common_count(cache);
     torch::manual_seed(opt->seed);  // the initial weights

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "export/trajectories.h"
 #include "generate/pipeline.h"
+#include "model/common/device.h"
 
 namespace troupe::cli {
 namespace {
@@ -20,6 +21,7 @@ struct Options {
   std::string song, out, model = generate::default_model_dir();
   generate::GenerateOptions generate;
   bool json = false;
+  std::string device = "cpu";
 };
 
 // Closest root distance (m) over all frames and pairs; +inf for one dancer.
@@ -38,9 +40,11 @@ double top_speed(const torch::Tensor& floor) {  // m/s
 void run(const Options& opt) {
   const std::string extension = std::filesystem::path(opt.out).extension().string();
   if (extension != ".json" && extension != ".csv") fail_file(opt.out, "the output must end in .json or .csv");
+  generate::GenerateOptions options = opt.generate;
+  options.device = model::parse_device(opt.device);
   generate::Models models = generate::load_models(opt.model);
   const torch::Tensor floor =
-      generate::floor_trajectories(audio::decode_file(opt.song), opt.song, models, opt.generate);  // (C, T, 2)
+      generate::floor_trajectories(audio::decode_file(opt.song), opt.song, models, options);  // (C, T, 2)
   if (extension == ".json") {
     exporting::write_trajectories_json(opt.out, floor, generate::kFps);
   } else {
@@ -73,6 +77,7 @@ void add_trajectories_command(CLI::App& app, const GlobalOptions&) {
   cmd->add_option("--seed-formation", opt->generate.seed_formation, "The starting formation (a preset name)")
       ->capture_default_str();
   cmd->add_option("--model", opt->model, "Model directory (default: the bundled model, or $TROUPE_MODEL)");
+  add_device_option(*cmd, opt->device);
   cmd->add_option("--min-distance", opt->generate.floor_limits.min_distance, "Closest allowed root distance (m)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
