@@ -33,6 +33,25 @@ void expect_same_gradient(const torch::Tensor& kernels, const torch::Tensor& ref
   EXPECT_LE(difference, 1e-4 * reference.norm().item<double>() + 1e-7) << name;
 }
 
+// A training pass both ways: pass() returns (output, loss); the outputs and every parameter's
+// gradient of the loss must agree.
+void expect_training_matches(torch::nn::Module& model,
+                             const std::function<std::pair<torch::Tensor, torch::Tensor>()>& pass) {
+  std::vector<torch::Tensor> gradients[2];
+  int run = 0;
+  const auto [kernels, reference] = both_ways([&] {
+    model.zero_grad();
+    const auto [output, loss] = pass();
+    loss.backward();
+    for (const auto& p : model.parameters()) gradients[run].push_back(p.grad().clone());
+    ++run;
+    return output.detach();
+  });
+  EXPECT_LT(relative_difference(kernels, reference), 1e-5);
+  const auto names = model.named_parameters();
+  for (size_t i = 0; i < gradients[0].size(); ++i) expect_same_gradient(gradients[0][i], gradients[1][i], names[i].key());
+}
+
 // A count-agnostic denoiser with dropout, padded to 4 dancers of which 3 are real.
 struct DenoiserCase {
   tcdiff::TcdiffConfig config;
@@ -55,19 +74,11 @@ TEST(ReferencePath, DenoiserTrainingForwardAndGradientsMatch) {
   torch::manual_seed(1);
   tcdiff::Denoiser model(c.config);
   model->train();  // dropout on: the masks must agree too
-  std::vector<torch::Tensor> gradients[2];
-  int run = 0;
-  const auto [kernels, reference] = both_ways([&] {
-    model->zero_grad();
+  // The output, and a weighted sum of it for the gradients.
+  expect_training_matches(*model, [&] {
     const auto out = model(c.x_t, c.music, c.t, c.keep, c.present);
-    (out * torch::linspace(-1, 1, out.size(-1))).sum().backward();
-    for (const auto& p : model->parameters()) gradients[run].push_back(p.grad().clone());
-    ++run;
-    return out.detach();
+    return std::make_pair(out, (out * torch::linspace(-1, 1, out.size(-1))).sum());
   });
-  EXPECT_LT(relative_difference(kernels, reference), 1e-5);
-  for (size_t i = 0; i < gradients[0].size(); ++i)
-    expect_same_gradient(gradients[0][i], gradients[1][i], model->named_parameters()[i].key());
 }
 
 TEST(ReferencePath, GuidedSamplingMatchesInFp32AndBf16) {
@@ -98,19 +109,10 @@ TEST(ReferencePath, DbnTrainingForwardAndRollOutMatch) {
   const auto window = dbn::window_at(paths, music, 5, config, present);
 
   model->train();
-  std::vector<torch::Tensor> gradients[2];
-  int run = 0;
-  const auto [kernels, reference] = both_ways([&] {
-    model->zero_grad();
+  expect_training_matches(*model, [&] {
     const auto loss = dbn::dbn_loss(model, window).total;
-    loss.backward();
-    for (const auto& p : model->parameters()) gradients[run].push_back(p.grad().clone());
-    ++run;
-    return loss.detach();
+    return std::make_pair(loss, loss);
   });
-  EXPECT_LT(relative_difference(kernels, reference), 1e-5);
-  for (size_t i = 0; i < gradients[0].size(); ++i)
-    expect_same_gradient(gradients[0][i], gradients[1][i], model->named_parameters()[i].key());
 
   model->eval();
   torch::NoGradGuard no_grad;
