@@ -1,6 +1,6 @@
 # build/troupe: git-style subcommands, one file each under commands/.
 add_executable(troupe main.cpp progress.cpp device_option.cpp
-  commands/generate.cpp commands/trajectories.cpp commands/synth.cpp commands/data.cpp commands/train.cpp commands/export.cpp
+  commands/generate.cpp commands/edit.cpp commands/trajectories.cpp commands/synth.cpp commands/data.cpp commands/train.cpp commands/export.cpp
   commands/view.cpp commands/features.cpp commands/beats.cpp commands/model.cpp commands/inspect.cpp
   commands/skeleton.cpp commands/eval.cpp)
 target_compile_definitions(troupe PRIVATE TROUPE_VERSION="${PROJECT_VERSION}")

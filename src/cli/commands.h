@@ -20,6 +20,7 @@ void add_device_option(CLI::App& cmd, std::string& device);
 void add_demo_command(CLI::App& app, const GlobalOptions& global);
 void add_generate_command(CLI::App& app, const GlobalOptions& global);
 void add_trajectories_command(CLI::App& app, const GlobalOptions& global);
+void add_edit_command(CLI::App& app, const GlobalOptions& global);
 void add_synth_command(CLI::App& app, const GlobalOptions& global);
 void add_data_command(CLI::App& app, const GlobalOptions& global);
 void add_train_command(CLI::App& app, const GlobalOptions& global);

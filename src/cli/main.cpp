@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   // In the order `troupe --help` lists them: the product first, then data and training, then tools.
   troupe::cli::add_demo_command(app, global);
   troupe::cli::add_generate_command(app, global);
+  troupe::cli::add_edit_command(app, global);
   troupe::cli::add_trajectories_command(app, global);
   troupe::cli::add_synth_command(app, global);
   troupe::cli::add_data_command(app, global);

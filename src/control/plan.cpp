@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -131,20 +132,13 @@ class PlanReader {
     return {value[0].get<double>(), value[1].get<double>()};
   }
 
-  bool has_beats() const { return grid_.beat_times.size() >= 2; }
+  bool has_beats() const { return grid_.has_beats(); }
 
   void require_beats(const std::string& where, const std::string& key) const {
     if (!has_beats()) fail(where, "\"" + key + "\" needs the song's beats, and there are fewer than two");
   }
 
-  // Time of a fractional beat: linear between the song's beats, extended past either end at the
-  // first or last beat interval.
-  double time_of_beat(double beat) const {
-    const std::vector<double>& b = grid_.beat_times;
-    const double i = std::clamp(std::floor(beat), 0.0, static_cast<double>(b.size() - 2));
-    const size_t at = static_cast<size_t>(i);
-    return b[at] + (beat - i) * (b[at + 1] - b[at]);
-  }
+  double time_of_beat(double beat) const { return grid_.time_of_beat(beat); }
 
   double beat_of_time(double t) const {
     const std::vector<double>& b = grid_.beat_times;
@@ -309,6 +303,30 @@ class PlanReader {
 };
 
 }  // namespace
+
+double BeatGrid::time_of_beat(double beat) const {
+  const std::vector<double>& b = beat_times;
+  const double i = std::clamp(std::floor(beat), 0.0, static_cast<double>(b.size() - 2));
+  const size_t at = static_cast<size_t>(i);
+  return b[at] + (beat - i) * (b[at + 1] - b[at]);
+}
+
+double BeatGrid::time_of(const std::string& moment, const std::string& what) const {
+  const auto number = [&](std::string text) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
+      throw Error(what + " " + quote(moment) + ": expected seconds (12.5 or 12.5s), bar:N or beat:N, N >= 0");
+    return value;
+  };
+  for (const auto& [prefix, beats] : {std::pair<std::string, int>{"bar:", beats_per_bar}, {"beat:", 1}}) {
+    if (moment.rfind(prefix, 0) != 0) continue;
+    if (!has_beats()) throw Error(what + " " + quote(moment) + ": the song has fewer than two beats to count on");
+    return time_of_beat(number(moment.substr(prefix.size())) * beats);
+  }
+  const bool seconds = !moment.empty() && moment.back() == 's';
+  return number(seconds ? moment.substr(0, moment.size() - 1) : moment);
+}
 
 FormationPlan parse_plan(const std::string& json_text, const std::string& source_name, int dancers,
                          const BeatGrid& grid) {

@@ -14,6 +14,15 @@ struct BeatGrid {
   std::vector<double> beat_times;  // seconds, increasing
   int beats_per_bar = 4;
   double duration = 0;  // seconds; nothing may be planned after it
+
+  bool has_beats() const { return beat_times.size() >= 2; }
+  // Time of a fractional beat (0-based): linear between the song's beats, extended past either
+  // end at the first or last beat interval. Needs has_beats().
+  double time_of_beat(double beat) const;
+  // A moment written as seconds ("12.5" or "12.5s"), a bar ("bar:4", its first beat, 0-based) or
+  // a beat ("beat:10.5", 0-based). Throws Error naming `what` for anything else, and for bars and
+  // beats of a song without beats.
+  double time_of(const std::string& moment, const std::string& what) const;
 };
 
 struct FormationPlan {

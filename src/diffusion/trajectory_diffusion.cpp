@@ -60,27 +60,30 @@ torch::Tensor TrajectoryDiffusion::guided_x0(tcdiff::Denoiser& denoiser, const t
   return unconditional + weight * (conditional - unconditional);
 }
 
-torch::Tensor TrajectoryDiffusion::with_known_prefix(const torch::Tensor& x, const torch::Tensor& known,
-                                                     int64_t t) const {
-  if (!known.defined() || t < 0) return x;  // the final x0 is the model's own: callers blend it in
+torch::Tensor TrajectoryDiffusion::with_known(const torch::Tensor& x, const Inpainting& known, int64_t t) const {
+  if (known.empty() || t < 0) return x;  // the final x0 is the model's own: callers blend it in
+  const auto& values = known.values;
   const auto at_level =
-      q_sample(known, torch::full({known.size(0)}, t, torch::dtype(torch::kLong).device(known.device())),
-               torch::randn_like(known));
+      q_sample(values, torch::full({values.size(0)}, t, torch::dtype(torch::kLong).device(values.device())),
+               torch::randn_like(values));
+  if (known.mask.defined()) return torch::where(known.mask, at_level, x);
   auto out = x.clone();
-  out.narrow(2, 0, known.size(2)).copy_(at_level);
+  out.narrow(2, 0, values.size(2)).copy_(at_level);
   return out;
 }
 
 torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torch::Tensor& trajectory,
-                                          const DdimOptions& options, double guidance_weight,
-                                          const torch::Tensor& known_prefix, const torch::Tensor& present) {
+                                          const DdimOptions& options, double guidance_weight, const Inpainting& known,
+                                          const torch::Tensor& present) {
   torch::NoGradGuard no_grad;
   const auto shape = std::vector<int64_t>{trajectory.size(0), trajectory.size(1), trajectory.size(2),
                                           denoiser_->config().frame_dim};
-  if (known_prefix.defined() && (known_prefix.dim() != 4 || known_prefix.size(0) != shape[0] ||
-                                 known_prefix.size(1) != shape[1] || known_prefix.size(2) > shape[2] ||
-                                 known_prefix.size(3) != shape[3])) {
-    throw Error("known frames for inpainting must be (batch, dancers, <= window, frame_dim) like the sample");
+  const auto& values = known.values;
+  const int64_t known_frames = known.mask.defined() ? shape[2] : values.defined() ? values.size(2) : 0;
+  if (values.defined() && (values.dim() != 4 || values.size(0) != shape[0] || values.size(1) != shape[1] ||
+                           values.size(2) > shape[2] || values.size(2) != known_frames || values.size(3) != shape[3])) {
+    throw Error("known frames for inpainting must be (batch, dancers, <= window, frame_dim) like the sample, and "
+                "the whole window with a mask");
   }
   // The same music for every step; with a bf16 copy, encoded by it too for all steps but the last.
   const auto guidance_music = encode_for_guidance(music);
@@ -93,7 +96,7 @@ torch::Tensor TrajectoryDiffusion::sample(const torch::Tensor& music, const torc
   // The trajectory is the condition: written into x_T and back after every step, so the
   // sample's root path is exactly the one asked for.
   const auto constrain = [&](const torch::Tensor& x, int64_t t) {
-    return with_trajectory(with_known_prefix(x, known_prefix, t), trajectory);
+    return with_trajectory(with_known(x, known, t), trajectory);
   };
   return ddim_sample(schedule_, predict, shape, options, constrain, trajectory.options());
 }

@@ -16,6 +16,15 @@
 
 namespace troupe::diffusion {
 
+// What a sample keeps of known motion (inpainting): `values` (B, C, K, 151, normalized) held at
+// every DDIM step, noised to that step's level, so the rest of the sample continues them. Without
+// a mask they are the first K frames; with `mask` (bool, broadcastable to the sample, K = S) the
+// entries where it is true (dancers, frames, channels: an edit keeps any of them).
+struct Inpainting {
+  torch::Tensor values, mask;
+  bool empty() const { return !values.defined(); }
+};
+
 class TrajectoryDiffusion {
  public:
   // With kBf16, sampling runs every DDIM step but the last in a bf16 copy of the denoiser
@@ -46,22 +55,21 @@ class TrajectoryDiffusion {
                           const torch::Tensor& present = {});
 
   // A normalized sample (B, C, S, 151) whose channels 4-5 equal `trajectory` (B, C, S, 2,
-  // normalized) exactly. With `known_prefix` (B, C, K, 151, normalized) the first K frames are
-  // inpainted: held at the known frames noised to each step's level, so the rest continues
-  // them; the returned first K frames are the model's final prediction there, for the caller to
-  // cross-fade with the known ones (consecutive windows of a long dance). Uses the global torch
-  // generator: seed it for reproducible results. With `present`, the padding dancers' part of
-  // the sample is meaningless and the real dancers' part does not depend on it.
+  // normalized) exactly. With `known` (Inpainting) the known part is held at every step, so the
+  // rest continues it; the returned known part is the model's final prediction there, for the
+  // caller to cross-fade with the known values (consecutive windows of a long dance, an edit's
+  // edges). Uses the global torch generator: seed it for reproducible results. With `present`,
+  // the padding dancers' part of the sample is meaningless and the real dancers' part does not
+  // depend on it.
   torch::Tensor sample(const torch::Tensor& music, const torch::Tensor& trajectory, const DdimOptions& options,
-                       double guidance_weight, const torch::Tensor& known_prefix = {},
-                       const torch::Tensor& present = {});
+                       double guidance_weight, const Inpainting& known = {}, const torch::Tensor& present = {});
   tcdiff::Denoiser& denoiser() { return denoiser_; }
   const motion::Normalizer& normalizer() const { return normalizer_; }
   const NoiseSchedule& schedule() const { return schedule_; }
 
  private:
   torch::Tensor with_trajectory(const torch::Tensor& x, const torch::Tensor& trajectory) const;
-  torch::Tensor with_known_prefix(const torch::Tensor& x, const torch::Tensor& known, int64_t t) const;
+  torch::Tensor with_known(const torch::Tensor& x, const Inpainting& known, int64_t t) const;
   tcdiff::Denoiser denoiser_;
   // The bf16 copy that samples all steps but the last; null for fp32 sampling.
   tcdiff::Denoiser fast_denoiser_{nullptr};

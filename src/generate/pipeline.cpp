@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "audio/features.h"
 #include "audio/slice.h"
 #include "control/path_planner.h"
 #include "core/error.h"
@@ -31,8 +32,8 @@ data::CacheOptions feature_options(const Models& models) {
 }
 
 // Window music (1, L, music_dim) for the L frames from motion frame `start`.
-torch::Tensor window_music(const audio::Audio& song, int64_t start, const data::CacheOptions& options,
-                           const std::string& source) {
+torch::Tensor music_features_at(const audio::Audio& song, int64_t start, const data::CacheOptions& options,
+                                const std::string& source) {
   const auto first = static_cast<size_t>(static_cast<double>(start) / kFps * song.sample_rate);
   const auto count = static_cast<size_t>(static_cast<double>(options.window) / kFps * song.sample_rate);
   auto features = data::window_music_features(audio::slice_samples(song, first, count), options, source);
@@ -54,7 +55,7 @@ torch::Tensor song_music_track(const audio::Audio& song, int64_t frames, const d
                                const std::string& source) {
   auto track = torch::empty({1, frames, data::music_dim(options.features)}, torch::kFloat32);
   for (const int64_t start : covering_starts(frames, options.window, options.window)) {
-    track.narrow(1, start, options.window).copy_(window_music(song, start, options, source));
+    track.narrow(1, start, options.window).copy_(music_features_at(song, start, options, source));
   }
   return track;
 }
@@ -151,10 +152,10 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
   for (size_t k = 0; k < starts.size(); ++k) {
     const int64_t start = starts[k];
     const auto known = k == 0 ? torch::Tensor() : motion.narrow(2, start, generated_until - start);
-    const auto sample = diffusion.sample(window_music(song, start, features, source).to(options.device),
+    const auto sample = diffusion.sample(music_features_at(song, start, features, source).to(options.device),
                                          trajectory.narrow(2, start, window),
                                          diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
-                                         known, present);
+                                         diffusion::Inpainting{known, {}}, present);
     write_window(motion, sample, start, generated_until - start);
     generated_until = start + window;
     if (options.progress) options.progress("motion", k + 1, starts.size());
@@ -163,6 +164,18 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
 }
 
 }  // namespace
+
+torch::Tensor window_music(const audio::Audio& song, int64_t start, const Models& models, const std::string& source) {
+  return music_features_at(song, start, feature_options(models), source);
+}
+
+control::BeatGrid song_beat_grid(const audio::Audio& song) {
+  const audio::BeatTrack track = audio::edge_beats(audio::whole_file_slice(song));
+  control::BeatGrid grid;
+  for (const size_t frame : track.beats) grid.beat_times.push_back(static_cast<double>(frame) / audio::kEdgeFps);
+  grid.duration = static_cast<double>(song.samples.size()) / song.sample_rate;
+  return grid;
+}
 
 int64_t song_frames(const audio::Audio& song, int64_t window, const std::string& source) {
   const double seconds = static_cast<double>(song.samples.size()) / song.sample_rate;

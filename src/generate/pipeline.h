@@ -68,6 +68,14 @@ struct Dance {
   int64_t frames() const { return poses.size(1); }
 };
 
+// The music features (1, L, music_dim) of the model's window of L frames from motion frame
+// `start`, as the denoiser reads them.
+torch::Tensor window_music(const audio::Audio& song, int64_t start, const Models& models, const std::string& source);
+
+// The song's beats by the front-end's tracker: for plans and edits on bars and beats, and the
+// report.
+control::BeatGrid song_beat_grid(const audio::Audio& song);
+
 // The song's motion frame count, and the error for songs shorter than one window.
 int64_t song_frames(const audio::Audio& song, int64_t window, const std::string& source);
 

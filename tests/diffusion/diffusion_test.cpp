@@ -73,13 +73,41 @@ TEST(TrajectoryDiffusion, InpaintingPullsThePrefixToTheKnownFramesAndChangesTheR
   torch::manual_seed(5);
   const auto free = diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0);
   torch::manual_seed(5);
-  const auto inpainted = diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, known);
+  const auto inpainted = diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, Inpainting{known, {}});
   const auto distance_to_known = [&](const torch::Tensor& x) { return (x.narrow(2, 0, 8) - known).abs().mean().item<double>(); };
   EXPECT_LT(distance_to_known(inpainted), distance_to_known(free));
   EXPECT_TRUE(torch::equal(inpainted.index({"...", Slice(4, 6)}), f.trajectory()));
   // The model sees the known frames at every step, so the free frames differ from a free sample.
   EXPECT_FALSE(torch::allclose(inpainted.narrow(2, 8, 8), free.narrow(2, 8, 8)));
-  EXPECT_THROW(diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, f.x0.narrow(3, 0, 10)), Error);
+  EXPECT_THROW(diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, Inpainting{f.x0.narrow(3, 0, 10), {}}), Error);
+}
+
+// A mask keeps any part: here dancer 1 whole and dancer 0's first half. The kept part stays
+// near the known values and the free part (dancer 0's second half) is the model's.
+TEST(TrajectoryDiffusion, MaskedInpaintingKeepsWhatTheMaskSays) {
+  const Fixture f(2, 16, 35);
+  torch::manual_seed(1);
+  TrajectoryDiffusion diffusion(tcdiff::Denoiser(tiny_config(16)), f.normalizer);
+  diffusion.denoiser()->eval();
+  auto keep = torch::zeros({1, 2, 16, 1}, torch::kBool);
+  keep.index_put_({0, 1}, true);
+  keep.index_put_({0, 0, Slice(0, 8)}, true);
+  const auto sample_with = [&](const Inpainting& known) {
+    torch::manual_seed(5);
+    return diffusion.sample(f.music, f.trajectory(), DdimOptions{5, 1.0}, 2.0, known);
+  };
+  const auto free = sample_with({}), masked = sample_with({f.x0, keep});
+  const auto error = [&](const torch::Tensor& x, int64_t dancer, int64_t first) {
+    return (x.select(1, dancer).narrow(1, first, 8) - f.x0.select(1, dancer).narrow(1, first, 8)).abs().mean().item<double>();
+  };
+  EXPECT_LT(error(masked, 1, 0), error(free, 1, 0));
+  EXPECT_LT(error(masked, 1, 8), error(free, 1, 8));
+  EXPECT_LT(error(masked, 0, 0), error(free, 0, 0));
+  EXPECT_FALSE(torch::allclose(masked.select(1, 0).narrow(1, 8, 8), free.select(1, 0).narrow(1, 8, 8)));
+
+  auto prefix_mask = torch::zeros({1, 1, 16, 1}, torch::kBool);
+  prefix_mask.narrow(2, 0, 8).fill_(true);
+  EXPECT_THROW(sample_with({f.x0.narrow(2, 0, 8), prefix_mask}), Error);  // a mask needs the whole window
 }
 
 TEST(TrajectoryDiffusion, QSampleKeepsTheTrajectoryCleanUnlessOneStage) {

@@ -37,15 +37,6 @@ struct Options {
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// The song's beats by the front-end's tracker: for plans on bars and beats, and the report.
-control::BeatGrid beat_grid(const audio::Audio& song) {
-  const audio::BeatTrack track = audio::edge_beats(audio::whole_file_slice(song));
-  control::BeatGrid grid;
-  for (const size_t frame : track.beats) grid.beat_times.push_back(static_cast<double>(frame) / audio::kEdgeFps);
-  grid.duration = static_cast<double>(song.samples.size()) / song.sample_rate;
-  return grid;
-}
-
 void print_summary(const nlohmann::json& report, const std::string& out) {
   const auto& group = report["group"];
   std::cout << out << ": " << report["dancers"] << " dancers, " << report["frames"] << " frames ("
@@ -66,7 +57,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   seconds["load_model"] = seconds_since(start);
 
   start = Clock::now();
-  const control::BeatGrid grid = beat_grid(song);
+  const control::BeatGrid grid = generate::song_beat_grid(song);
   seconds["beats"] = seconds_since(start);
   if (!opt.plan.empty() || !plan_text.empty()) {  // an empty plan file is an error, not "no plan"
     const std::string name = opt.plan.empty() ? "demo plan" : opt.plan;

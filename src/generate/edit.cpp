@@ -1,0 +1,307 @@
+#include "generate/edit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/error.h"
+#include "core/input.h"
+#include "data/prepare.h"
+#include "diffusion/trajectory_diffusion.h"
+#include "model/dancer_mask.h"
+#include "motion/foot_lock.h"
+#include "motion/representation.h"
+#include "motion/rotations.h"
+#include "motion/skeleton.h"
+
+namespace troupe::generate {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using torch::indexing::Slice;
+
+json read_json_file(const fs::path& path, const std::string& dir) {
+  std::ifstream in(path);
+  if (!in) fail_file(dir, "not a Troupe output folder: " + path.filename().string() + " is missing");
+  const auto j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) fail_file(path.string(), "not valid JSON");
+  return j;
+}
+
+// trajectories.json's requested paths -> (C, T, 2).
+torch::Tensor requested_paths(const json& trajectories, int64_t dancers, int64_t frames, const std::string& path) {
+  const auto& list = trajectories.value("dancers", json::array());
+  if (!list.is_array() || static_cast<int64_t>(list.size()) != dancers)
+    fail_file(path, "its dancers do not match motion.npz");
+  auto xy = torch::empty({dancers, frames, 2}, torch::kFloat64);
+  auto a = xy.accessor<double, 3>();
+  for (int64_t d = 0; d < dancers; ++d) {
+    const auto& points = list[static_cast<size_t>(d)].value("requested_xy", json::array());
+    if (!points.is_array() || static_cast<int64_t>(points.size()) != frames)
+      fail_file(path, "dancer " + std::to_string(d) + "'s requested path does not match motion.npz's frames");
+    for (int64_t t = 0; t < frames; ++t) {
+      const auto& p = points[static_cast<size_t>(t)];
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+        fail_file(path, "dancer " + std::to_string(d) + "'s requested path has a point that is not [x, y]");
+      a[d][t][0] = p[0].get<double>();
+      a[d][t][1] = p[1].get<double>();
+    }
+  }
+  return xy;
+}
+
+// The frames of a span [begin, end) and of the region it regenerates, the span widened by the
+// margin on each side.
+struct Frames {
+  int64_t begin = 0, end = 0;              // the span
+  int64_t region_begin = 0, region_end = 0;  // span and margins
+};
+
+Frames span_frames(const EditRequest& request, const control::BeatGrid& grid, int64_t frames) {
+  if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5))
+    throw Error("--margin must be 0 to 0.5 s");
+  const double duration = static_cast<double>(frames) / kFps;
+  const double from = request.from ? grid.time_of(*request.from, "--from") : 0.0;
+  const double to = request.to ? grid.time_of(*request.to, "--to") : duration;
+  const auto seconds = [](double s) { return std::to_string(std::lround(s * 100) / 100.0).substr(0, 6); };
+  if (from >= duration) throw Error("--from " + seconds(from) + " s is outside the dance (" + seconds(duration) + " s)");
+  if (to > duration + 0.5 / kFps)
+    throw Error("--to " + seconds(to) + " s is outside the dance (" + seconds(duration) + " s)");
+  Frames f;
+  f.begin = std::clamp<int64_t>(std::lround(from * kFps), 0, frames);
+  f.end = std::clamp<int64_t>(std::lround(to * kFps), 0, frames);
+  if (f.end <= f.begin) throw Error("the span from " + seconds(from) + " s to " + seconds(to) + " s is empty");
+  const auto margin = static_cast<int64_t>(std::lround(request.margin_seconds * kFps));
+  f.region_begin = std::max<int64_t>(0, f.begin - margin);
+  f.region_end = std::min(frames, f.end + margin);
+  return f;
+}
+
+std::vector<int64_t> dancers_to_edit(const EditRequest& request, int64_t dancers, const std::string& dir) {
+  if (request.dancers.empty()) {
+    std::vector<int64_t> all(static_cast<size_t>(dancers));
+    for (int64_t d = 0; d < dancers; ++d) all[static_cast<size_t>(d)] = d;
+    return all;
+  }
+  const std::set<int64_t> unique(request.dancers.begin(), request.dancers.end());
+  for (const int64_t d : unique) {
+    if (d < 0 || d >= dancers)
+      fail_file(dir, "--dancers " + std::to_string(d) + ": the dance has dancers 0 to " + std::to_string(dancers - 1));
+  }
+  return {unique.begin(), unique.end()};
+}
+
+// The 151-d channels a part regenerates (the trajectory's are the condition, never sampled).
+torch::Tensor part_channels(BodyParts parts) {
+  auto channels = torch::zeros({motion::kFrameDim}, torch::kBool);
+  if (parts == BodyParts::kBody) return channels.fill_(true);
+  if (parts == BodyParts::kLower) {
+    channels.narrow(0, motion::kContactsBegin, motion::kContactsEnd - motion::kContactsBegin).fill_(true);
+    channels[motion::kRootEnd - 1] = true;  // root height
+  }
+  for (const int64_t j : joints_of(parts)) channels.narrow(0, motion::kRot6dBegin + 6 * j, 6).fill_(true);
+  return channels;
+}
+
+// Blend weight per frame: 1 over the span, rising and falling linearly over the margins, 0
+// outside them. (T,)
+torch::Tensor blend_weights(const Frames& f, int64_t frames) {
+  auto w = torch::zeros({frames}, torch::kFloat32);
+  w.narrow(0, f.begin, f.end - f.begin).fill_(1);
+  const int64_t before = f.begin - f.region_begin, after = f.region_end - f.end;
+  for (int64_t i = 0; i < before; ++i) w[f.region_begin + i] = static_cast<float>(i + 1) / static_cast<float>(before + 1);
+  for (int64_t i = 0; i < after; ++i) w[f.end + i] = static_cast<float>(after - i) / static_cast<float>(after + 1);
+  return w;
+}
+
+// Window starts over the region, each window sharing `overlap` frames with the one before and
+// the first starting `overlap` frames early where it can, so it sees kept frames to continue.
+std::vector<int64_t> region_windows(const Frames& f, int64_t frames, int64_t window, int64_t overlap) {
+  std::vector<int64_t> starts;
+  int64_t start = std::clamp<int64_t>(f.region_begin - overlap, 0, frames - window);
+  while (true) {
+    starts.push_back(start);
+    if (start + window >= f.region_end) break;
+    start = std::min(start + window - overlap, frames - window);
+  }
+  return starts;
+}
+
+// Regenerates the free entries (free (C, T, 151) bool) of normalized motion `kept` (C, T, 151)
+// window by window; each window inpaints everything else and the frames earlier windows made,
+// then cross-fades those frames as generation does. Returns the new normalized motion.
+torch::Tensor sample_free_part(const audio::Audio& song, const std::string& source, Models& models,
+                               const GenerateOptions& options, const torch::Tensor& kept, const torch::Tensor& free,
+                               const torch::Tensor& requested, const Frames& f) {
+  const int64_t window = models.motion.data.window, frames = kept.size(1), real = kept.size(0);
+  const int64_t dancers = models.denoiser_dancers(real);
+  auto present = model::first_present(1, real, dancers);
+  if (present.defined()) present = present.to(options.device);
+  const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  const auto trajectory =
+      data::pad_dancers(xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1)
+          .to(options.device);
+  auto motion = data::pad_dancers(kept.unsqueeze(0), dancers, 1).to(options.device);  // (1, C', T, 151)
+  const auto free_padded =
+      torch::cat({free, torch::zeros({dancers - real, frames, motion::kFrameDim}, torch::kBool)}).unsqueeze(0).to(options.device);
+  diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer, options.precision);
+  int64_t generated_until = 0;  // frames before it were regenerated by an earlier window
+  for (const int64_t start : region_windows(f, frames, window, options.overlap_frames)) {
+    const auto window_free = free_padded.narrow(2, start, window).clone();
+    const int64_t remade = std::clamp<int64_t>(generated_until - start, 0, window);
+    const auto newly_free = window_free.clone();
+    newly_free.narrow(2, 0, remade).fill_(false);
+    const auto sample = diffusion.sample(window_music(song, start, models, source).to(options.device),
+                                         trajectory.narrow(2, start, window), diffusion::DdimOptions{options.sampling_steps, 1.0},
+                                         options.guidance_weight,
+                                         diffusion::Inpainting{motion.narrow(2, start, window), ~newly_free}, present);
+    auto current = motion.narrow(2, start, window);
+    auto blended = sample.clone();
+    if (remade > 0) {
+      const auto fade = torch::arange(1, remade + 1, sample.options()).div(remade + 1).view({1, 1, remade, 1});
+      blended.narrow(2, 0, remade).copy_(current.narrow(2, 0, remade) * (1 - fade) + sample.narrow(2, 0, remade) * fade);
+    }
+    current.copy_(torch::where(window_free, blended, current));
+    generated_until = start + window;
+  }
+  return motion[0].narrow(0, 0, real).cpu();
+}
+
+// Copies `from`'s entries into `to` for the given dancers, frames [begin, end) and joints.
+void copy_region(torch::Tensor& to, const torch::Tensor& from, const std::vector<int64_t>& dancers, int64_t begin,
+                 int64_t end, const std::vector<int64_t>& joints = {}) {
+  for (const int64_t d : dancers) {
+    auto target = to[d].narrow(0, begin, end - begin);
+    const auto source = from[d].narrow(0, begin, end - begin);
+    if (joints.empty()) {
+      target.copy_(source);
+      continue;
+    }
+    for (const int64_t j : joints) target.select(1, j).copy_(source.select(1, j));
+  }
+}
+
+}  // namespace
+
+BodyParts parse_body_parts(const std::string& name) {
+  if (name == "body") return BodyParts::kBody;
+  if (name == "upper") return BodyParts::kUpper;
+  if (name == "lower") return BodyParts::kLower;
+  throw Error("--parts " + quote(name) + ": expected upper, lower or body");
+}
+
+std::string body_parts_name(BodyParts parts) {
+  return parts == BodyParts::kBody ? "body" : parts == BodyParts::kUpper ? "upper" : "lower";
+}
+
+std::vector<int64_t> joints_of(BodyParts parts) {
+  const std::vector<int64_t> lower = {0, 1, 2, 4, 5, 7, 8, 10, 11};
+  std::vector<int64_t> joints;
+  for (int64_t j = 0; j < motion::kSmplJoints; ++j) {
+    const bool is_lower = std::find(lower.begin(), lower.end(), j) != lower.end();
+    if (parts == BodyParts::kBody || (parts == BodyParts::kLower) == is_lower) joints.push_back(j);
+  }
+  return joints;
+}
+
+DanceFolder read_dance_folder(const std::string& dir) {
+  const fs::path root(dir);
+  if (!fs::is_directory(root)) fail_file(dir, "not a Troupe output folder (not a folder)");
+  DanceFolder folder;
+  folder.dir = dir;
+  folder.report = read_json_file(root / "report.json", dir);
+  if (!folder.report.contains("model") || !folder.report["model"].is_string())
+    fail_file((root / "report.json").string(), "has no model id: not a report of troupe generate");
+  if (!fs::exists(root / "motion.npz")) fail_file(dir, "not a Troupe output folder: motion.npz is missing");
+  folder.motion = exporting::read_group_motion((root / "motion.npz").string());
+  const fs::path trajectories = root / "trajectories.json";
+  const json paths = read_json_file(trajectories, dir);
+  folder.requested = requested_paths(paths, folder.motion.dancers(), folder.motion.frames(), trajectories.string());
+  folder.trajectory_source = paths.value("source", "dbn");
+  if (!fs::exists(root / "music.wav")) fail_file(dir, "not a Troupe output folder: music.wav is missing");
+  folder.song = audio::decode_file((root / "music.wav").string());
+  return folder;
+}
+
+EditResult edit_dance(const DanceFolder& folder, Models& models, const EditRequest& request,
+                      const control::BeatGrid& grid) {
+  const std::string made_by = folder.report["model"].get<std::string>();
+  if (made_by != models.id)
+    fail_file(folder.dir, "was made with model " + quote(made_by) + ", but the model loaded is " + quote(models.id) +
+                              ": pass --model with that model's folder");
+  const auto& old = folder.motion;
+  const int64_t frames = old.frames();
+  const std::vector<int64_t> dancers = dancers_to_edit(request, old.dancers(), folder.dir);
+  const Frames f = span_frames(request, grid, frames);
+  const GenerateOptions& options = request.sampling;
+  models.to(options.device);
+
+  // The dance as the denoiser sees it, with the contacts motion.npz holds.
+  auto metric = motion::encode_motion(old.smpl);
+  metric.narrow(-1, motion::kContactsBegin, 4).copy_(old.contacts);
+  // Unclipped both ways: a kept pose outside the training range (a planted foot) must come back as it was.
+  const auto kept = models.motion.data.normalizer.normalize_unclipped(metric).to(torch::kFloat32);
+  auto free = torch::zeros_like(kept, torch::kBool);
+  const auto channels = part_channels(request.parts);
+  for (const int64_t d : dancers) free[d].narrow(0, f.region_begin, f.region_end - f.region_begin).copy_(channels.expand({f.region_end - f.region_begin, -1}));
+
+  torch::manual_seed(options.seed);
+  const auto sampled = sample_free_part(folder.song, folder.dir + "/music.wav", models, options, kept, free,
+                                        folder.requested, f);
+  const auto decoded = motion::decode_motion(
+      models.motion.data.normalizer.unnormalize_unclipped(torch::where(free, sampled, kept).to(torch::kFloat64)));
+
+  // The new motion, feet planted as generation plants them.
+  const std::vector<int64_t> joints = joints_of(request.parts);
+  const bool legs_change = request.parts != BodyParts::kUpper;
+  auto poses = old.smpl.poses.clone(), trans = old.smpl.trans.clone(), contacts = old.contacts.clone();
+  const int64_t r0 = f.region_begin, r1 = f.region_end;
+  copy_region(poses, decoded.motion.poses, dancers, r0, r1, joints);
+  if (legs_change) {
+    auto height = trans.narrow(-1, 2, 1);
+    copy_region(height, decoded.motion.trans.narrow(-1, 2, 1), dancers, r0, r1);
+    copy_region(contacts, (decoded.contacts > 0.5).to(torch::kFloat64), dancers, r0, r1);
+    if (options.foot_lock) copy_region(poses, motion::lock_feet(poses, trans, contacts), dancers, r0, r1, joints);
+  }
+
+  // Over the margins the old motion turns into the new (rotations by slerp): the frames beside
+  // the kept ones are almost the kept ones, planted feet included. What is kept comes from
+  // motion.npz itself, bit for bit.
+  const auto w = blend_weights(f, frames).to(torch::kFloat64).view({1, frames, 1});
+  const auto blended_poses = motion::quaternion_to_axis_angle(motion::quaternion_slerp(
+      motion::axis_angle_to_quaternion(old.smpl.poses), motion::axis_angle_to_quaternion(poses), w));
+  Dance dance;
+  dance.requested = folder.requested;
+  dance.trajectory_source = folder.trajectory_source;
+  dance.feet_locked = folder.report.value("foot_lock", false);
+  dance.poses = old.smpl.poses.clone();
+  dance.trans = old.smpl.trans.clone();
+  dance.contacts = old.contacts.clone();
+  copy_region(dance.poses, blended_poses, dancers, r0, r1, joints);
+  if (legs_change) {
+    auto height = dance.trans.narrow(-1, 2, 1);
+    const auto old_height = old.smpl.trans.narrow(-1, 2, 1);
+    copy_region(height, old_height + w * (trans.narrow(-1, 2, 1) - old_height), dancers, r0, r1);
+    copy_region(dance.contacts, torch::where(w >= 0.5, contacts, old.contacts), dancers, r0, r1);
+  }
+  const auto fk = motion::forward_kinematics_axis_angle(motion::smpl_skeleton(), dance.poses, dance.trans);
+  dance.joints = old.joints.clone();
+  copy_region(dance.joints, fk, dancers, r0, r1);
+
+  EditResult result{std::move(dance), {}};
+  result.record = {{"source", folder.dir},
+                   {"model", models.id},
+                   {"seed", options.seed},
+                   {"dancers", dancers},
+                   {"parts", body_parts_name(request.parts)},
+                   {"from_s", static_cast<double>(f.begin) / kFps},
+                   {"to_s", static_cast<double>(f.end) / kFps},
+                   {"margin_s", request.margin_seconds},
+                   {"regenerated_frames", {r0, r1}}};
+  return result;
+}
+
+}  // namespace troupe::generate
