@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -66,7 +67,11 @@ Frames span_frames(const EditRequest& request, const control::BeatGrid& grid, in
   const double duration = static_cast<double>(frames) / kFps;
   const double from = request.from ? grid.time_of(*request.from, "--from") : 0.0;
   const double to = request.to ? grid.time_of(*request.to, "--to") : duration;
-  const auto seconds = [](double s) { return std::to_string(std::lround(s * 100) / 100.0).substr(0, 6); };
+  const auto seconds = [](double s) {  // "12.5", "5": at most two decimals
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", std::round(s * 100) / 100);
+    return std::string(text);
+  };
   if (from >= duration) throw Error("--from " + seconds(from) + " s is outside the dance (" + seconds(duration) + " s)");
   if (to > duration + 0.5 / kFps)
     throw Error("--to " + seconds(to) + " s is outside the dance (" + seconds(duration) + " s)");

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "audio/wav_write.h"
@@ -47,7 +48,7 @@ json trajectories_json(const Dance& dance) {
   return {{"fps", kFps}, {"up", "z"}, {"units", "m"}, {"source", dance.trajectory_source}, {"dancers", dancers}};
 }
 
-viewer::ViewerScene viewer_scene(const Dance& dance, double min_distance) {
+viewer::ViewerScene viewer_scene(const Dance& dance, double min_distance, const json& report) {
   viewer::ViewerScene scene;
   scene.dancers = static_cast<int>(dance.poses.size(0));
   scene.frames = static_cast<int>(dance.frames());
@@ -59,6 +60,7 @@ viewer::ViewerScene viewer_scene(const Dance& dance, double min_distance) {
   scene.contacts.assign(contacts.data_ptr<uint8_t>(), contacts.data_ptr<uint8_t>() + contacts.numel());
   scene.audio_file = "music.wav";
   scene.min_distance = min_distance;
+  scene.edits = edited_spans(report, scene.dancers, scene.frames);
   return scene;
 }
 
@@ -107,7 +109,7 @@ void write_output(const std::string& dir, const Dance& dance, const audio::Audio
     exporting::write_group_motion((building / "motion.npz").string(), motion);
     audio::write_wav_pcm16((building / "music.wav").string(), song.samples, song.sample_rate);
     write_json(building / "trajectories.json", trajectories_json(dance));
-    viewer::write_viewer((building / "viewer.html").string(), viewer_scene(dance, min_distance));
+    viewer::write_viewer((building / "viewer.html").string(), viewer_scene(dance, min_distance, report));
     write_exports(motion, building / "exports", building / "music.wav", with_blender);
     write_json(building / kMarker, report);
     fs::remove_all(dir);
@@ -120,6 +122,25 @@ void write_output(const std::string& dir, const Dance& dance, const audio::Audio
     fs::remove_all(building, ignored);
     throw;
   }
+}
+
+std::vector<viewer::ViewerScene::EditedSpan> edited_spans(const json& report, int dancer_count, int frame_count) {
+  std::vector<viewer::ViewerScene::EditedSpan> spans;
+  const auto edits = report.value("edits", json::array());
+  if (!edits.is_array()) return spans;
+  for (const auto& edit : edits) {
+    const auto dancers = edit.value("dancers", json());
+    const auto frames = edit.value("regenerated_frames", json());
+    if (!dancers.is_array() || !frames.is_array() || frames.size() != 2 || !frames[0].is_number_integer() ||
+        !frames[1].is_number_integer() ||
+        !std::all_of(dancers.begin(), dancers.end(), [](const json& d) { return d.is_number_integer(); }))
+      continue;
+    const viewer::ViewerScene::EditedSpan span{dancers.get<std::vector<int>>(), frames[0].get<int>(), frames[1].get<int>()};
+    const bool fits = span.first_frame >= 0 && span.first_frame < span.end_frame && span.end_frame <= frame_count &&
+                      std::all_of(span.dancers.begin(), span.dancers.end(), [&](int d) { return d >= 0 && d < dancer_count; });
+    if (fits) spans.push_back(span);
+  }
+  return spans;
 }
 
 std::string viewer_path(const std::string& dir) { return (fs::absolute(dir) / "viewer.html").string(); }

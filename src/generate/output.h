@@ -18,6 +18,7 @@
 
 #include "audio/decode.h"
 #include "generate/pipeline.h"
+#include "viewer/viewer_page.h"
 
 namespace troupe::generate {
 
@@ -25,6 +26,11 @@ namespace troupe::generate {
 // cannot be written. Neither a missing nor a failing Blender stops it (a failure is a warning).
 void write_output(const std::string& dir, const Dance& dance, const audio::Audio& song, const nlohmann::json& report,
                   double min_distance, bool with_blender);
+
+// The spans report.json's "edits" list says `troupe edit` regenerated, for the viewer to mark;
+// entries that are not well-formed or do not fit a dance of these dancers and frames are left out.
+std::vector<viewer::ViewerScene::EditedSpan> edited_spans(const nlohmann::json& report, int dancer_count,
+                                                          int frame_count);
 
 // Where to point a user: viewer.html's path.
 std::string viewer_path(const std::string& dir);

@@ -86,6 +86,9 @@ nlohmann::json scene_json(const ViewerScene& scene) {
       {"joints", base64_encode(scene.joints.data(), scene.joints.size() * sizeof(float))},
   };
   if (!scene.contacts.empty()) json["contacts"] = base64_encode(scene.contacts.data(), scene.contacts.size());
+  json["edits"] = nlohmann::json::array();
+  for (const auto& edit : scene.edits)
+    json["edits"].push_back({{"dancers", edit.dancers}, {"first_frame", edit.first_frame}, {"end_frame", edit.end_frame}});
   return json;
 }
 
@@ -104,6 +107,12 @@ void validate(const ViewerScene& scene) {
   if (scene.dancers <= 0 || scene.frames <= 0) fail_scene("needs at least one dancer and one frame");
   check_fps("viewer scene", scene.fps);
   if (!(scene.min_distance >= 0)) fail_scene("min_distance must be non-negative");
+  for (const auto& edit : scene.edits) {
+    if (edit.first_frame < 0 || edit.end_frame > scene.frames || edit.first_frame >= edit.end_frame)
+      fail_scene("an edited span must lie within the frames");
+    for (const int d : edit.dancers)
+      if (d < 0 || d >= scene.dancers) fail_scene("an edited span names a dancer that is not there");
+  }
   validate_skeleton(scene);
   const size_t poses = static_cast<size_t>(scene.dancers) * scene.frames;
   if (scene.joints.size() != poses * scene.parents.size() * 3)

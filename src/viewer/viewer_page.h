@@ -21,6 +21,12 @@ struct ViewerScene {
   std::string audio_file;           // music beside viewer.html, as a relative URL ("music.wav"), or
   std::string audio_wav;            // the bytes of a WAV file to embed instead (larger page)
   double min_distance = 0.5;        // root pairs closer than this on the floor (metres) are highlighted
+  // Parts of the dance `troupe edit` regenerated: those dancers over frames [first, end).
+  struct EditedSpan {
+    std::vector<int> dancers;
+    int first_frame = 0, end_frame = 0;
+  };
+  std::vector<EditedSpan> edits;
 };
 
 // Throws troupe::Error("viewer scene: <problem>") for shapes that disagree, non-finite joints, a

@@ -4,7 +4,7 @@
 // Usage: node viewer_page_test.mjs --troupe BIN --fixture BIN --work DIR
 // Exits 77 (ctest's SKIP_RETURN_CODE) when Chromium is not installed.
 import { execFileSync } from 'node:child_process';
-import { rmSync } from 'node:fs';
+import { cpSync, rmSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 
@@ -15,7 +15,12 @@ function prepareOutputs(args) {
   rmSync(args.work, { recursive: true, force: true });
   execFileSync(args.fixture, [args.work], { stdio: 'inherit' });
   const pages = {};
-  for (const name of ['circles', 'close']) {
+  // An edited dance: the circles with a report.json saying `troupe edit` regenerated dancer 2's
+  // frames 30 to 60.
+  cpSync(path.join(args.work, 'circles'), path.join(args.work, 'edited'), { recursive: true });
+  writeFileSync(path.join(args.work, 'edited', 'report.json'),
+    JSON.stringify({ edits: [{ dancers: [1], regenerated_frames: [30, 60] }] }));
+  for (const name of ['circles', 'close', 'edited']) {
     const dir = path.join(args.work, name);
     const command = ['--quiet', 'view', dir, '--no-open', '--rebuild'];
     const url = execFileSync(args.troupe, command, { encoding: 'utf8' }).trim();
@@ -108,6 +113,20 @@ async function testClosePair(browser, url) {
   await page.close();
 }
 
+async function testEditedSpans(browser, url) {
+  const { page, errors } = await openPage(browser, url);
+  const marks = await page.$$eval('.edit-span', (spans) => spans.map((s) => [s.style.left, s.style.width]));
+  check(marks.length === 1 && marks[0][0].startsWith('33.3') && marks[0][1].startsWith('33.3'),
+    `the regenerated span is marked over a third of the scrub line (${JSON.stringify(marks)})`);
+  await page.evaluate(() => window.troupeViewer.seekFrame(45));
+  await page.waitForFunction(() => document.getElementById('edit-note').textContent !== '');
+  check((await page.textContent('#edit-note')).includes('dancer 2'), 'inside the span the page names the edit');
+  await page.evaluate(() => window.troupeViewer.seekFrame(75));
+  await page.waitForFunction(() => document.getElementById('edit-note').textContent === '');
+  check(errors.length === 0, `no page errors (${errors.join('; ')})`);
+  await page.close();
+}
+
 async function main() {
   const args = parseArgs(process.argv.slice(2), ['troupe', 'fixture', 'work']);
   // SwiftShader gives WebGL without a GPU; autoplay lets the music start from a scripted click.
@@ -117,6 +136,7 @@ async function main() {
     const pages = prepareOutputs(args);
     await testCircles(browser, pages.circles);
     await testClosePair(browser, pages.close);
+    await testEditedSpans(browser, pages.edited);
   });
 }
 

@@ -16,10 +16,12 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "export/motion_file.h"
+#include "generate/output.h"
 #include "motion/skeleton.h"
 #include "viewer/floor_plot.h"
 #include "viewer/png.h"
@@ -81,6 +83,10 @@ viewer::ViewerScene load_scene(const MotionSource& source) {
   scene.joints = to_floats(motion.joints);
   for (float c : to_floats(motion.contacts)) scene.contacts.push_back(c > 0.5f ? 1 : 0);
   scene.audio_file = find_music(source.dir);
+  // An edited dance's report.json says what `troupe edit` regenerated.
+  std::ifstream report_file(source.dir / "report.json");
+  const auto report = nlohmann::json::parse(report_file, nullptr, false);
+  if (report_file && report.is_object()) scene.edits = generate::edited_spans(report, scene.dancers, scene.frames);
   return scene;
 }
 

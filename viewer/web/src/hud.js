@@ -16,6 +16,32 @@ export class Hud {
     this.scrub = this.element('scrub');
     this.scrub.max = String(scene.frames - 1);
     this.shown = {};
+    this.markEdits(document);
+  }
+
+  // The spans `troupe edit` regenerated, as bars along the scrub line (one row per edit).
+  markEdits(document) {
+    const bar = this.element('edits-bar');
+    this.scene.edits.forEach((edit, i) => {
+      const mark = document.createElement('div');
+      mark.className = 'edit-span';
+      mark.style.left = `${(100 * edit.firstFrame) / this.scene.frames}%`;
+      mark.style.width = `${(100 * (edit.endFrame - edit.firstFrame)) / this.scene.frames}%`;
+      mark.style.top = `${4 * i}px`;
+      mark.title = `Edit ${i + 1}: dancers ${edit.dancers.map((d) => d + 1).join(', ')} regenerated`;
+      bar.append(mark);
+    });
+  }
+
+  // Which edits regenerated what is on stage at `frame`.
+  editNote(frame) {
+    const here = this.scene.edits
+      .map((edit, i) => ({ edit, i }))
+      .filter(({ edit }) => frame >= edit.firstFrame && frame < edit.endFrame);
+    if (here.length === 0) return '';
+    return 'Regenerated here: ' +
+      here.map(({ edit, i }) => `edit ${i + 1} (dancer${edit.dancers.length > 1 ? 's' : ''} ` +
+        `${edit.dancers.map((d) => d + 1).join(', ')})`).join('; ');
   }
 
   fillLegend(document) {
@@ -53,6 +79,7 @@ export class Hud {
     this.set('close-pairs', pairs.length === 0 ? '' : `Too close (< ${this.scene.minDistance} m): ` +
       pairs.map(({ a, b, distance }) => `${a + 1}\u2013${b + 1} ${distance.toFixed(2)} m`).join(', '));
     this.set('notice', notice);
+    this.set('edit-note', this.editNote(frame));
     this.playButton.textContent = playing ? 'Pause' : 'Play';
     if (document.activeElement !== this.scrub) this.scrub.value = String(frame);
   }

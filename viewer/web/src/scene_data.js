@@ -28,6 +28,7 @@ export function readScene(element) {
     contactJoints: raw.contact_joints,
     colors: raw.colors,
     minDistance: raw.min_distance,
+    edits: (raw.edits || []).map((e) => ({ dancers: e.dancers, firstFrame: e.first_frame, endFrame: e.end_frame })),
     audioSrc: raw.audio_src || '',
     joints,
     contacts,
