@@ -159,6 +159,9 @@ TEST_F(Edit, RefusalsAreOneLineAndWriteNothing) {
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     EXPECT_FALSE(fs::exists(path("refused"))) << arguments;
   }
+  const auto r = run_troupe("--quiet edit " + path("dance") + " --out " + path("dance") + " --from 1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.output, "--out must be a new folder")) << r.output;
 }
 
 }  // namespace
