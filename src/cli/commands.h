@@ -14,7 +14,7 @@ struct GlobalOptions {
   std::vector<std::string> arguments;  // argv[1..] as given (train --nproc starts workers with them)
 };
 
-// --device cpu|cuda|cuda:N on `cmd`, checked when parsed (model/common/device.h).
+// --device cpu|cuda|cuda:N on `cmd`; commands check it with model::parse_device before any work.
 void add_device_option(CLI::App& cmd, std::string& device);
 
 void add_demo_command(CLI::App& app, const GlobalOptions& global);

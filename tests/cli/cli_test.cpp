@@ -93,18 +93,18 @@ std::string golden_wav(const std::string& name) {
 std::string temp_path(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
 // --device is checked before anything runs: a name that is no device, and a GPU that is not
-// there (no CUDA in this build, or fewer than 100 GPUs).
+// there (no CUDA in this build, or fewer than 100 GPUs). One line, exit 1.
 TEST(Cli, DeviceErrorsAreOneClearLine) {
   const auto out = temp_path("troupe_cli_device_" + std::to_string(::getpid()));
   for (const std::string& command : {"generate " + golden_wav("mix") + " --dancers 2 --out " + out,
                                      "trajectories " + golden_wav("mix") + " --dancers 2 --out " + out + ".json",
                                      "train motion --data /nonexistent --config tiny --out " + out}) {
     auto r = run_troupe(command + " --device tpu");
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_TRUE(contains(r.output, "--device: 'tpu': expected cpu, cuda or cuda:N")) << r.output;
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(contains(r.output, "troupe: error: --device 'tpu': expected cpu, cuda or cuda:N")) << r.output;
     r = run_troupe(command + " --device cuda:99");
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_TRUE(contains(r.output, "--device: 'cuda:99': ")) << r.output;
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(contains(r.output, "troupe: error: --device 'cuda:99': ")) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out)) << command;
   }
 }

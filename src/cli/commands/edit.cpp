@@ -31,7 +31,7 @@ struct Options {
   bool json = false, no_blend = false, no_foot_lock = false;
 };
 
-generate::EditRequest edit_request(const Options& opt, const nlohmann::json& report) {
+generate::EditRequest edit_request(const Options& opt, const nlohmann::json& report, const torch::Device& device) {
   generate::EditRequest request;
   request.dancers = opt.dancers;
   if (!opt.from.empty()) request.from = opt.from;
@@ -45,18 +45,19 @@ generate::EditRequest edit_request(const Options& opt, const nlohmann::json& rep
   sampling.sampling_steps = opt.steps > 0 ? opt.steps : old_sampling.value("steps", sampling.sampling_steps);
   sampling.guidance_weight = old_sampling.value("guidance_weight", sampling.guidance_weight);
   sampling.foot_lock = !opt.no_foot_lock;
-  sampling.device = model::parse_device(opt.device);
+  sampling.device = device;
   return request;
 }
 
 void run(const Options& opt, const GlobalOptions& global) {
   namespace fs = std::filesystem;
+  const torch::Device device = model::parse_device(opt.device);
   std::error_code same_error;
   if (fs::exists(opt.out) && fs::equivalent(opt.dir, opt.out, same_error))
     fail_file(opt.out, "--out must be a new folder: the edit keeps DIR as it is");
   const auto start = Clock::now();
   const generate::DanceFolder folder = generate::read_dance_folder(opt.dir);
-  const generate::EditRequest request = edit_request(opt, folder.report);
+  const generate::EditRequest request = edit_request(opt, folder.report, device);
   generate::Models models = generate::load_models(opt.model);
   const control::BeatGrid grid = generate::song_beat_grid(folder.song);
   generate::EditResult edit = generate::edit_dance(folder, models, request, grid);

@@ -50,7 +50,6 @@ void print_summary(const nlohmann::json& report, const std::string& out) {
 // Song -> output folder; what both commands do once they have a song.
 void run(const audio::Audio& song, const std::string& source, Options& opt, const std::string& plan_text,
          const GlobalOptions& global) {
-  opt.generate.device = model::parse_device(opt.device);
   std::map<std::string, double> seconds;
   auto start = Clock::now();
   generate::Models models = generate::load_models(opt.model);
@@ -134,6 +133,7 @@ void add_generate_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--out", opt->out, "Output folder (written atomically)")->required();
   add_common_options(cmd, opt);
   cmd->callback([opt, &global] {
+    opt->generate.device = model::parse_device(opt->device);
     const audio::Audio song = audio::decode_file(opt->song);
     run(song, opt->song, *opt, opt->plan.empty() ? "" : control::read_plan_file(opt->plan), global);
   });
@@ -171,7 +171,10 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global) {
   opt->generate.dancers = 4;
   cmd->add_option("--out", opt->out, "Output folder")->capture_default_str();
   add_common_options(cmd, opt);
-  cmd->callback([opt, &global] { run(demo_song(), "demo song (Troupe-Synth pop, 120 BPM)", *opt, kDemoPlan, global); });
+  cmd->callback([opt, &global] {
+    opt->generate.device = model::parse_device(opt->device);
+    run(demo_song(), "demo song (Troupe-Synth pop, 120 BPM)", *opt, kDemoPlan, global);
+  });
 }
 
 }  // namespace troupe::cli

@@ -38,10 +38,10 @@ double top_speed(const torch::Tensor& floor) {  // m/s
 }
 
 void run(const Options& opt) {
-  const std::string extension = std::filesystem::path(opt.out).extension().string();
-  if (extension != ".json" && extension != ".csv") fail_file(opt.out, "the output must end in .json or .csv");
   generate::GenerateOptions options = opt.generate;
   options.device = model::parse_device(opt.device);
+  const std::string extension = std::filesystem::path(opt.out).extension().string();
+  if (extension != ".json" && extension != ".csv") fail_file(opt.out, "the output must end in .json or .csv");
   generate::Models models = generate::load_models(opt.model);
   const torch::Tensor floor =
       generate::floor_trajectories(audio::decode_file(opt.song), opt.song, models, options);  // (C, T, 2)

@@ -5,7 +5,7 @@
 namespace troupe::model {
 
 torch::Device parse_device(const std::string& text) {
-  const std::string quoted = "'" + text.substr(0, 40) + "'";
+  const std::string quoted = "--device '" + text.substr(0, 40) + "'";
   if (text == "cpu") return torch::kCPU;
   if (text != "cuda" && text.rfind("cuda:", 0) != 0) throw Error(quoted + ": expected cpu, cuda or cuda:N");
   if (!torch::cuda::is_available())
