@@ -118,19 +118,6 @@ torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string
   return metres[0].to(torch::kCPU, torch::kFloat64);
 }
 
-// Writes a window's sample (1, C, L, 151) at `start`, cross-fading its first `overlap` frames
-// from what earlier windows wrote (weight 1 -> 0) to the sample's own (0 -> 1): the sample was
-// inpainted from those frames, so the two agree closely and the fade hides what differs.
-void write_window(torch::Tensor& motion, const torch::Tensor& sample, int64_t start, int64_t overlap) {
-  const int64_t window = sample.size(2);
-  if (overlap > 0) {
-    const auto fade = torch::arange(1, overlap + 1, sample.options()).div(overlap + 1).view({1, 1, overlap, 1});
-    const auto earlier = motion.narrow(2, start, overlap);
-    earlier.copy_(earlier * (1 - fade) + sample.narrow(2, 0, overlap) * fade);
-  }
-  motion.narrow(2, start + overlap, window - overlap).copy_(sample.narrow(2, overlap, window - overlap));
-}
-
 // Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres. A fixed-count
 // denoiser for more dancers samples padding dancers (on dancer 0's path, as a padded cache
 // holds them), masked out, and they are dropped here.
@@ -138,15 +125,11 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
                             const GenerateOptions& options, const torch::Tensor& requested) {
   const data::CacheOptions features = feature_options(models);
   const int64_t window = features.window, frames = requested.size(1);
-  const int64_t dancers = models.denoiser_dancers(options.dancers);  // padding included
-  auto present = model::first_present(1, options.dancers, dancers);
-  if (present.defined()) present = present.to(options.device);
-  const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
-  const auto trajectory =
-      data::pad_dancers(xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1)
-          .to(options.device);  // (1, C, T, 2)
+  const MotionConditions conditions = motion_conditions(models, requested, options.device);
+  const auto &trajectory = conditions.trajectory, &present = conditions.present;
   diffusion::TrajectoryDiffusion diffusion(models.motion.model, models.motion.data.normalizer, options.precision);
-  auto motion = torch::zeros({1, dancers, frames, motion::kFrameDim}, torch::TensorOptions().device(options.device));
+  auto motion =
+      torch::zeros({1, conditions.dancers, frames, motion::kFrameDim}, torch::TensorOptions().device(options.device));
   const std::vector<int64_t> starts = covering_starts(frames, window, window - options.overlap_frames);
   int64_t generated_until = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
@@ -164,6 +147,28 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
 }
 
 }  // namespace
+
+// The sample was inpainted from the overlap's frames, so the two agree closely and the fade
+// hides what differs.
+void write_window(torch::Tensor& motion, const torch::Tensor& sample, int64_t start, int64_t overlap) {
+  const int64_t window = sample.size(2);
+  if (overlap > 0) {
+    const auto fade = torch::arange(1, overlap + 1, sample.options()).div(overlap + 1).view({1, 1, overlap, 1});
+    const auto earlier = motion.narrow(2, start, overlap);
+    earlier.copy_(earlier * (1 - fade) + sample.narrow(2, 0, overlap) * fade);
+  }
+  motion.narrow(2, start + overlap, window - overlap).copy_(sample.narrow(2, overlap, window - overlap));
+}
+
+MotionConditions motion_conditions(const Models& models, const torch::Tensor& requested, const torch::Device& device) {
+  const int64_t real = requested.size(0), dancers = models.denoiser_dancers(real);
+  auto present = model::first_present(1, real, dancers);
+  if (present.defined()) present = present.to(device);
+  const auto xy_normalizer = models.motion.data.normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  const auto trajectory =
+      data::pad_dancers(xy_normalizer.normalize_unclipped(requested).to(torch::kFloat32).unsqueeze(0), dancers, 1);
+  return {trajectory.to(device), present, dancers};
+}
 
 torch::Tensor window_music(const audio::Audio& song, int64_t start, const Models& models, const std::string& source) {
   return music_features_at(song, start, feature_options(models), source);

@@ -68,6 +68,20 @@ struct Dance {
   int64_t frames() const { return poses.size(1); }
 };
 
+// What the denoiser is conditioned on for the dancers of `requested` (C, T, 2) metres: their
+// normalized paths (1, C', T, 2) and the present mask (1, C', false for padding) or undefined,
+// where C' is the denoiser's dancer count (Models::denoiser_dancers: a fixed-count denoiser
+// pads with copies of dancer 0, as a padded cache holds them). On `device`.
+struct MotionConditions {
+  torch::Tensor trajectory, present;
+  int64_t dancers = 0;  // C'
+};
+MotionConditions motion_conditions(const Models& models, const torch::Tensor& requested, const torch::Device& device);
+
+// Writes a window's sample (1, C, L, 151) into motion (1, C, T, 151) at `start`, its first
+// `overlap` frames cross-faded from what is there (weight 1 -> 0) into the sample's (0 -> 1).
+void write_window(torch::Tensor& motion, const torch::Tensor& sample, int64_t start, int64_t overlap);
+
 // The music features (1, L, music_dim) of the model's window of L frames from motion frame
 // `start`, as the denoiser reads them.
 torch::Tensor window_music(const audio::Audio& song, int64_t start, const Models& models, const std::string& source);

@@ -119,9 +119,9 @@ DbnTrainer::TrajectoryBatch DbnTrainer::trajectories(const std::string& split,
   const auto root = [](const torch::Tensor& motion) {
     return motion.narrow(-1, motion::kTrajectoryBegin, 2).contiguous();
   };
-  const auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(options_.device) : t; };
-  return {on_device(root(data_.normalizer.normalize(batch.motion))), on_device(root(batch.motion)),
-          on_device(batch.music), on_device(batch.present)};
+  const auto& device = options_.device;
+  return {on_device(root(data_.normalizer.normalize(batch.motion)), device), on_device(root(batch.motion), device),
+          on_device(batch.music, device), on_device(batch.present, device)};
 }
 
 double DbnTrainer::learning_rate(int64_t step) const {

@@ -1,6 +1,5 @@
 #include "train/distributed.h"
 
-#include <algorithm>
 #include <cstdlib>
 
 #include "core/error.h"
@@ -188,7 +187,7 @@ GradientSync::GradientSync(const World& world, std::vector<torch::Tensor> parame
       bytes = 0;
     }
     auto& bucket = buckets_.back();
-    slot_of_[i] = {buckets_.size() - 1, bytes / static_cast<int64_t>(p.element_size())};
+    slot_of_[i] = {buckets_.size() - 1, bucket.parameters.size(), bytes / static_cast<int64_t>(p.element_size())};
     bucket.parameters.push_back(i);
     bytes += p.numel() * static_cast<int64_t>(p.element_size());
   }
@@ -211,13 +210,11 @@ GradientSync::~GradientSync() {
 }
 
 void GradientSync::gradient_ready(size_t parameter, const torch::Tensor& gradient) {
-  const auto [b, first] = slot_of_[parameter];
-  auto& bucket = buckets_[b];
-  const size_t position = static_cast<size_t>(
-      std::find(bucket.parameters.begin(), bucket.parameters.end(), parameter) - bucket.parameters.begin());
-  if (bucket.arrived[position]) return;  // a parameter's leaf hook fires once per backward pass
-  bucket.arrived[position] = true;
-  bucket.flat.narrow(0, first, gradient.numel()).copy_(gradient.reshape(-1));
+  const Slot& slot = slot_of_[parameter];
+  auto& bucket = buckets_[slot.bucket];
+  if (bucket.arrived[slot.position]) return;  // a parameter's leaf hook fires once per backward pass
+  bucket.arrived[slot.position] = true;
+  bucket.flat.narrow(0, slot.first, gradient.numel()).copy_(gradient.reshape(-1));
   if (--bucket.waiting == 0) launch_ready_buckets();
 }
 
@@ -238,7 +235,7 @@ void GradientSync::finish() {
     for (size_t j = 0; j < bucket.parameters.size(); ++j) {
       if (bucket.arrived[j]) continue;
       const size_t i = bucket.parameters[j];
-      bucket.flat.narrow(0, slot_of_[i].second, parameters_[i].numel()).zero_();
+      bucket.flat.narrow(0, slot_of_[i].first, parameters_[i].numel()).zero_();
       --bucket.waiting;
     }
   }
@@ -249,7 +246,7 @@ void GradientSync::finish() {
     for (size_t j = 0; j < bucket.parameters.size(); ++j) {
       auto& p = parameters_[bucket.parameters[j]];
       if (bucket.arrived[j] && p.grad().defined())
-        p.mutable_grad().copy_(bucket.flat.narrow(0, slot_of_[bucket.parameters[j]].second, p.numel()).view_as(p));
+        p.mutable_grad().copy_(bucket.flat.narrow(0, slot_of_[bucket.parameters[j]].first, p.numel()).view_as(p));
     }
     bucket.reduction.reset();
     bucket.waiting = bucket.parameters.size();

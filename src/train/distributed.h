@@ -85,7 +85,11 @@ class GradientSync {
   std::vector<torch::Tensor> parameters_;
   std::vector<unsigned> hooks_;
   std::vector<Bucket> buckets_;
-  std::vector<std::pair<size_t, int64_t>> slot_of_;  // parameter -> (bucket, first element)
+  struct Slot {
+    size_t bucket, position;  // which bucket, and the parameter's place in its list
+    int64_t first;            // its first element in the bucket's flat tensor
+  };
+  std::vector<Slot> slot_of_;  // per parameter
   size_t next_launch_ = 0;
 };
 

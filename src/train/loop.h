@@ -165,6 +165,11 @@ ModuleHolder on_device(ModuleHolder module, const torch::Device& device) {
   return module;
 }
 
+// A batch tensor on `device` (undefined stays undefined: an absent dancer mask).
+inline torch::Tensor on_device(const torch::Tensor& tensor, const torch::Device& device) {
+  return tensor.defined() ? tensor.to(device) : tensor;
+}
+
 // Copies parameters and buffers between two modules of the same architecture (a loaded
 // checkpoint into the live model, whose tensors the optimizer holds).
 void copy_weights(const torch::nn::Module& from, torch::nn::Module& to);

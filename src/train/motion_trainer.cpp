@@ -71,9 +71,9 @@ MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::Tcdi
 
 diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const std::vector<int64_t>& windows) {
   const data::WindowBatch batch = cache_.batch(split, windows);
-  const auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(options_.device) : t; };
-  return diffusion_.training_losses(on_device(data_.normalizer.normalize(batch.motion)), on_device(batch.music),
-                                    on_device(batch.present));
+  const auto& device = options_.device;
+  return diffusion_.training_losses(on_device(data_.normalizer.normalize(batch.motion), device),
+                                    on_device(batch.music, device), on_device(batch.present, device));
 }
 
 LossTerms MotionTrainer::train_step(const StepContext& context) {
