@@ -29,7 +29,7 @@ class TrajectoryDiffusion {
  public:
   // With kBf16, sampling runs every DDIM step but the last in a bf16 copy of the denoiser
   // (diffusion/precision.h) and the last, whose x0 is the sample, in `denoiser` itself: bf16's
-  // rounding then stays out of the sample (docs/tcdiff.md "bf16 sampling").
+  // rounding then stays out of the sample (docs/tcdiff_bf16.md, "The last step in fp32").
   TrajectoryDiffusion(tcdiff::Denoiser denoiser, motion::Normalizer normalizer, Precision precision = Precision::kFp32);
 
   // x_t = sqrt(abar_t) x0 + sqrt(1 - abar_t) noise, with the clean trajectory of x0 written back

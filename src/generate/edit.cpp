@@ -9,6 +9,8 @@
 
 #include "core/error.h"
 #include "core/input.h"
+#include "audio/slice.h"
+#include "control/path_planner.h"
 #include "data/prepare.h"
 #include "diffusion/trajectory_diffusion.h"
 #include "motion/foot_lock.h"
@@ -59,24 +61,25 @@ struct Frames {
   int64_t region_begin = 0, region_end = 0;  // span and margins
 };
 
+std::string seconds_text(double s) {  // "12.5", "5": at most two decimals
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", std::round(s * 100) / 100);
+  return text;
+}
+
 Frames span_frames(const EditRequest& request, const control::BeatGrid& grid, int64_t frames) {
   if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5))
     throw Error("--margin must be 0 to 0.5 s");
   const double duration = static_cast<double>(frames) / kFps;
   const double from = request.from ? grid.time_of(*request.from, "--from") : 0.0;
   const double to = request.to ? grid.time_of(*request.to, "--to") : duration;
-  const auto seconds = [](double s) {  // "12.5", "5": at most two decimals
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", std::round(s * 100) / 100);
-    return std::string(text);
-  };
-  if (from >= duration) throw Error("--from " + seconds(from) + " s is outside the dance (" + seconds(duration) + " s)");
+  if (from >= duration) throw Error("--from " + seconds_text(from) + " s is outside the dance (" + seconds_text(duration) + " s)");
   if (to > duration + 0.5 / kFps)
-    throw Error("--to " + seconds(to) + " s is outside the dance (" + seconds(duration) + " s)");
+    throw Error("--to " + seconds_text(to) + " s is outside the dance (" + seconds_text(duration) + " s)");
   Frames f;
   f.begin = std::clamp<int64_t>(std::lround(from * kFps), 0, frames);
   f.end = std::clamp<int64_t>(std::lround(to * kFps), 0, frames);
-  if (f.end <= f.begin) throw Error("the span from " + seconds(from) + " s to " + seconds(to) + " s is empty");
+  if (f.end <= f.begin) throw Error("the span from " + seconds_text(from) + " s to " + seconds_text(to) + " s is empty");
   const auto margin = static_cast<int64_t>(std::lround(request.margin_seconds * kFps));
   f.region_begin = std::max<int64_t>(0, f.begin - margin);
   f.region_end = std::min(frames, f.end + margin);
@@ -181,6 +184,107 @@ void copy_region(torch::Tensor& to, const torch::Tensor& from, const std::vector
   }
 }
 
+
+// The dance an edit starts from, (C, T, ...) float64: motion.npz's arrays and the requested paths.
+struct Base {
+  torch::Tensor poses, trans, joints, contacts, requested;
+  int64_t frames() const { return poses.size(1); }
+};
+
+Base base_of(const DanceFolder& folder) {
+  const auto& m = folder.motion;
+  return {m.smpl.poses, m.smpl.trans, m.joints, m.contacts, folder.requested};
+}
+
+// `base` lengthened to `frames` by holding its last frame (placeholders for frames to be made).
+Base lengthened(const Base& base, int64_t frames) {
+  const int64_t extra = frames - base.frames();
+  const auto hold = [extra](const torch::Tensor& x) {
+    auto last = x.narrow(1, x.size(1) - 1, 1);
+    std::vector<int64_t> repeats(static_cast<size_t>(x.dim()), 1);
+    repeats[1] = extra;
+    return torch::cat({x, last.repeat(repeats)}, 1);
+  };
+  return {hold(base.poses), hold(base.trans), hold(base.joints), hold(base.contacts), hold(base.requested)};
+}
+
+// --extend: the frames after the old end, widened backwards by the margin.
+Frames extension_frames(const EditRequest& request, int64_t old_frames, int64_t song_frames) {
+  if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5)) throw Error("--margin must be 0 to 0.5 s");
+  if (request.from || request.to) throw Error("--extend continues after the dance's end: leave --from and --to out");
+  const int64_t frames = old_frames + std::lround(request.extend_seconds * kFps);
+  if (frames > song_frames)
+    throw Error("--song lasts " + seconds_text(static_cast<double>(song_frames) / kFps) + " s: extending the " +
+                seconds_text(static_cast<double>(old_frames) / kFps) + "-s dance by " +
+                seconds_text(request.extend_seconds) + " s needs a song at least " +
+                seconds_text(static_cast<double>(frames) / kFps) + " s long");
+  Frames f;
+  f.begin = old_frames;
+  f.end = frames;
+  f.region_begin = std::max<int64_t>(0, old_frames - std::lround(request.margin_seconds * kFps));
+  f.region_end = frames;
+  return f;
+}
+
+control::Keyframe keyframe_at(const torch::Tensor& paths, int64_t frame, double transition = -1) {
+  control::Keyframe key;
+  key.time = static_cast<double>(frame) / kFps;
+  key.transition = transition;
+  const auto a = paths.accessor<double, 3>();
+  for (int64_t d = 0; d < paths.size(0); ++d) key.positions.push_back({a[d][frame][0], a[d][frame][1]});
+  return key;
+}
+
+// Seconds the group needs to walk from one formation to another on minimum-jerk paths, whose
+// top speed is 15/8 of their mean, with a quarter to spare; at least one second.
+double return_time(const control::Formation& from, const control::Formation& to, double max_speed) {
+  double farthest = 0;
+  for (size_t d = 0; d < from.size(); ++d) farthest = std::max(farthest, std::hypot(to[d].x - from[d].x, to[d].y - from[d].y));
+  return std::max(1.0, 1.25 * 15.0 / 8.0 * farthest / max_speed);
+}
+
+// --formation: `paths` (C, T, 2) with frames [f.begin, f.end) planned from the kept positions at
+// f.begin through the plan's keyframes and swaps and, unless the span ends the dance, back to the
+// kept positions at f.end, as late as the plan's top speed allows.
+torch::Tensor planned_span(const control::FormationPlan& plan, const torch::Tensor& paths, const Frames& f) {
+  const int64_t frames = paths.size(1);
+  const double begin = static_cast<double>(f.begin) / kFps, end = static_cast<double>(f.end) / kFps;
+  std::vector<control::Keyframe> keys = {keyframe_at(paths, f.begin)};
+  for (const auto& key : plan.keyframes) {
+    if (key.time <= begin || key.time >= end)
+      fail_file(plan.source, "a keyframe at " + seconds_text(key.time) + " s is outside the span (" +
+                                 seconds_text(begin) + " s to " + seconds_text(end) + " s)");
+    keys.push_back(key);
+  }
+  for (const auto& swap : plan.swaps) {
+    if (swap.start < begin || swap.end > end)
+      fail_file(plan.source, "a swap from " + seconds_text(swap.start) + " s is outside the span (" +
+                                 seconds_text(begin) + " s to " + seconds_text(end) + " s)");
+  }
+  if (f.end < frames) {
+    control::Keyframe back = keyframe_at(paths, f.end);
+    const double gap = end - keys.back().time;
+    back.transition = std::min(gap, return_time(keys.back().positions, back.positions, plan.options.max_speed));
+    keys.push_back(back);
+  }
+  control::Trajectories planned;
+  try {
+    planned = control::plan_paths(keys, plan.swaps, static_cast<int>(frames), plan.options);
+  } catch (const Error& e) {
+    fail_file(plan.source, e.what());
+  }
+  auto result = paths.clone();
+  auto a = result.accessor<double, 3>();
+  for (int64_t d = 0; d < result.size(0); ++d) {
+    for (int64_t t = f.begin; t < f.end; ++t) {
+      const auto& p = planned.at(static_cast<int>(d), static_cast<int>(t));
+      a[d][t][0] = p.x;
+      a[d][t][1] = p.y;
+    }
+  }
+  return result;
+}
+
 }  // namespace
 
 BodyParts parse_body_parts(const std::string& name) {
@@ -223,21 +327,55 @@ DanceFolder read_dance_folder(const std::string& dir) {
   return folder;
 }
 
-EditResult edit_dance(const DanceFolder& folder, Models& models, const EditRequest& request,
+namespace {
+
+// The dance to edit and the frames to regenerate: the folder's dance and the span asked for, or,
+// to extend, the dance lengthened to the longer song and the frames after its old end.
+struct Plan {
+  Base base;
+  Frames frames;
+  std::vector<int64_t> dancers;
+};
+
+Plan edit_plan(const DanceFolder& folder, const audio::Audio& song, Models& models, const EditRequest& request,
+               const control::BeatGrid& grid) {
+  const int64_t old_frames = folder.motion.frames();
+  const std::vector<int64_t> dancers = dancers_to_edit(request, folder.motion.dancers(), folder.dir);
+  const bool every_dancer = static_cast<int64_t>(dancers.size()) == folder.motion.dancers();
+  if ((request.plan || request.extend_seconds > 0) && !every_dancer)
+    throw Error(std::string(request.plan ? "--formation" : "--extend") + " moves every dancer: leave --dancers out");
+  if (request.plan && request.parts == BodyParts::kUpper)
+    throw Error("--formation gives new floor paths, which need new steps: --parts lower or body");
+  if (request.extend_seconds <= 0) return {base_of(folder), span_frames(request, grid, old_frames), dancers};
+  if (request.parts != BodyParts::kBody) throw Error("--extend makes the whole body: leave --parts out");
+  const Frames f = extension_frames(request, old_frames, song_frames(song, models.motion.data.window, "--song"));
+  Base base = lengthened(base_of(folder), f.end);
+  if (!request.plan) {
+    const auto paths = continued_trajectories(song, "--song", models, request.sampling, folder.requested, f.end);
+    base.requested.narrow(1, old_frames, f.end - old_frames).copy_(paths);
+  }
+  return {base, f, dancers};
+}
+
+}  // namespace
+
+EditResult edit_dance(const DanceFolder& folder, const audio::Audio& song, Models& models, const EditRequest& request,
                       const control::BeatGrid& grid) {
   const std::string made_by = folder.report["model"].get<std::string>();
   if (made_by != models.id)
     fail_file(folder.dir, "was made with model " + quote(made_by) + ", but the model loaded is " + quote(models.id) +
                               ": pass --model with that model's folder");
-  const auto& old = folder.motion;
-  const int64_t frames = old.frames();
-  const std::vector<int64_t> dancers = dancers_to_edit(request, old.dancers(), folder.dir);
-  const Frames f = span_frames(request, grid, frames);
   const GenerateOptions& options = request.sampling;
   models.to(options.device);
+  Plan plan = edit_plan(folder, song, models, request, grid);
+  const Base& old = plan.base;
+  const Frames& f = plan.frames;
+  const std::vector<int64_t>& dancers = plan.dancers;
+  const int64_t frames = old.frames();
+  const torch::Tensor requested = request.plan ? planned_span(*request.plan, old.requested, f) : old.requested;
 
   // The dance as the denoiser sees it, with the contacts motion.npz holds.
-  auto metric = motion::encode_motion(old.smpl);
+  auto metric = motion::encode_motion({old.poses, old.trans});
   metric.narrow(-1, motion::kContactsBegin, 4).copy_(old.contacts);
   // Unclipped both ways: a kept pose outside the training range (a planted foot) must come back as it was.
   const auto kept = models.motion.data.normalizer.normalize_unclipped(metric).to(torch::kFloat32);
@@ -246,15 +384,17 @@ EditResult edit_dance(const DanceFolder& folder, Models& models, const EditReque
   for (const int64_t d : dancers) free[d].narrow(0, f.region_begin, f.region_end - f.region_begin).copy_(channels.expand({f.region_end - f.region_begin, -1}));
 
   torch::manual_seed(options.seed);
-  const auto sampled = sample_free_part(folder.song, folder.dir + "/music.wav", models, options, kept, free,
-                                        folder.requested, f);
+  const std::string source = request.extend_seconds > 0 ? "--song" : folder.dir + "/music.wav";
+  const auto sampled = sample_free_part(song, source, models, options, kept, free, requested, f);
   const auto decoded = motion::decode_motion(
       models.motion.data.normalizer.unnormalize_unclipped(torch::where(free, sampled, kept).to(torch::kFloat64)));
 
-  // The new motion, feet planted as generation plants them.
+  // The new motion on the new paths, feet planted as generation plants them.
   const std::vector<int64_t> joints = joints_of(request.parts);
   const bool legs_change = request.parts != BodyParts::kUpper;
-  auto poses = old.smpl.poses.clone(), trans = old.smpl.trans.clone(), contacts = old.contacts.clone();
+  const bool new_paths = request.plan || request.extend_seconds > 0;  // only inside the span
+  auto poses = old.poses.clone(), trans = old.trans.clone(), contacts = old.contacts.clone();
+  if (new_paths) trans.narrow(-1, 0, 2).narrow(1, f.begin, f.end - f.begin).copy_(requested.narrow(1, f.begin, f.end - f.begin));
   const int64_t r0 = f.region_begin, r1 = f.region_end;
   copy_region(poses, decoded.motion.poses, dancers, r0, r1, joints);
   if (legs_change) {
@@ -266,21 +406,22 @@ EditResult edit_dance(const DanceFolder& folder, Models& models, const EditReque
 
   // Over the margins the old motion turns into the new (rotations by slerp): the frames beside
   // the kept ones are almost the kept ones, planted feet included. What is kept comes from
-  // motion.npz itself, bit for bit.
+  // motion.npz itself, bit for bit. New paths differ only inside the span, never in the margins.
   const auto w = blend_weights(f, frames).to(torch::kFloat64).view({1, frames, 1});
-  const auto blended_poses = motion::quaternion_to_axis_angle(motion::quaternion_slerp(
-      motion::axis_angle_to_quaternion(old.smpl.poses), motion::axis_angle_to_quaternion(poses), w));
+  const auto blended_poses = motion::quaternion_to_axis_angle(
+      motion::quaternion_slerp(motion::axis_angle_to_quaternion(old.poses), motion::axis_angle_to_quaternion(poses), w));
   Dance dance;
-  dance.requested = folder.requested;
-  dance.trajectory_source = folder.trajectory_source;
+  dance.requested = requested;
+  dance.trajectory_source = request.plan ? "plan" : folder.trajectory_source;
   dance.feet_locked = folder.report.value("foot_lock", false);
-  dance.poses = old.smpl.poses.clone();
-  dance.trans = old.smpl.trans.clone();
+  dance.poses = old.poses.clone();
+  dance.trans = old.trans.clone();
   dance.contacts = old.contacts.clone();
   copy_region(dance.poses, blended_poses, dancers, r0, r1, joints);
+  if (new_paths) dance.trans.narrow(-1, 0, 2).copy_(trans.narrow(-1, 0, 2));
   if (legs_change) {
     auto height = dance.trans.narrow(-1, 2, 1);
-    const auto old_height = old.smpl.trans.narrow(-1, 2, 1);
+    const auto old_height = old.trans.narrow(-1, 2, 1);
     copy_region(height, old_height + w * (trans.narrow(-1, 2, 1) - old_height), dancers, r0, r1);
     copy_region(dance.contacts, torch::where(w >= 0.5, contacts, old.contacts), dancers, r0, r1);
   }
@@ -298,7 +439,40 @@ EditResult edit_dance(const DanceFolder& folder, Models& models, const EditReque
                    {"to_s", static_cast<double>(f.end) / kFps},
                    {"margin_s", request.margin_seconds},
                    {"regenerated_frames", {r0, r1}}};
+  if (request.plan) result.record["formation"] = request.plan->source;
+  if (request.extend_seconds > 0) result.record["extended_s"] = static_cast<double>(f.end - f.begin) / kFps;
   return result;
+}
+
+Trimmed trim_dance(const DanceFolder& folder, const std::optional<std::string>& from,
+                   const std::optional<std::string>& to, const control::BeatGrid& grid, int64_t min_frames) {
+  EditRequest span;
+  span.from = from;
+  span.to = to;
+  const Frames f = span_frames(span, grid, folder.motion.frames());
+  if (f.end - f.begin < min_frames)
+    throw Error("the trimmed dance would last " + seconds_text(static_cast<double>(f.end - f.begin) / kFps) +
+                " s, shorter than one " + seconds_text(static_cast<double>(min_frames) / kFps) +
+                "-s window of the model");
+  const auto cut = [&f](const torch::Tensor& x) { return x.narrow(1, f.begin, f.end - f.begin).clone(); };
+  const Base base = base_of(folder);
+  Trimmed trimmed;
+  trimmed.dance.poses = cut(base.poses);
+  trimmed.dance.trans = cut(base.trans);
+  trimmed.dance.joints = cut(base.joints);
+  trimmed.dance.contacts = cut(base.contacts);
+  trimmed.dance.requested = cut(base.requested);
+  trimmed.dance.trajectory_source = folder.trajectory_source;
+  trimmed.dance.feet_locked = folder.report.value("foot_lock", false);
+  // Frame k starts at sample k * rate / 30, a whole number at the rates music.wav is written in.
+  const double samples_per_frame = folder.song.sample_rate / kFps;
+  trimmed.song = audio::slice_samples(folder.song, static_cast<size_t>(std::llround(f.begin * samples_per_frame)),
+                                      static_cast<size_t>(std::llround((f.end - f.begin) * samples_per_frame)));
+  trimmed.record = {{"source", folder.dir},
+                    {"trimmed", true},
+                    {"from_s", static_cast<double>(f.begin) / kFps},
+                    {"to_s", static_cast<double>(f.end) / kFps}};
+  return trimmed;
 }
 
 }  // namespace troupe::generate

@@ -5,7 +5,10 @@
 // the step's level, so what is regenerated continues it. The span's edges are blended over a
 // margin on each side; outside span and margins, and for kept dancers and joints, the new
 // folder's motion equals the old one exactly. Floor paths are kept (the trajectory is the
-// denoiser's condition), so spacing between dancers is what it was.
+// denoiser's condition), so spacing between dancers is what it was, unless a formation plan
+// gives the span new ones. Extending continues the dance on a longer song: the new frames are a
+// span after the old end, their paths from the DBN (or a plan), their motion inpainted from the
+// old dance's last frames. Trimming cuts a span out, motion and music, and regenerates nothing.
 #include <nlohmann/json.hpp>
 
 #include <optional>
@@ -41,6 +44,12 @@ struct EditRequest {
   std::optional<std::string> from, to;  // the span, as BeatGrid::time_of moments; default: all
   BodyParts parts = BodyParts::kBody;
   double margin_seconds = 0.25;     // each side of the span, 0 to 0.5
+  // New floor paths over the span for every dancer: the plan's keyframes and swaps between the
+  // kept positions at the span's start and, back again, at its end (control/plan.h).
+  std::optional<control::FormationPlan> plan;
+  // Continue the dance by this many seconds on the song given to edit_dance (which must be
+  // that long): every dancer, the whole body; the span is what comes after the old end.
+  double extend_seconds = 0;
   // Sampling, as generate's (GenerateOptions): seed, steps, guidance, precision, overlap, device.
   GenerateOptions sampling;
 };
@@ -50,10 +59,21 @@ struct EditResult {
   nlohmann::json record;  // what report.json's "edit" says: span, dancers, parts, seed, model, source
 };
 
-// The edit of `folder` with `models` (which must be the model that made it). Throws Error for a
-// dancer that does not exist, a span outside the song or empty, a margin out of range, or
-// another model.
-EditResult edit_dance(const DanceFolder& folder, Models& models, const EditRequest& request,
+// The edit of `folder` with `models` (which must be the model that made it), danced to `song`
+// (the folder's, or a longer one to extend on) whose beats are `grid`. Throws Error for a
+// dancer that does not exist, a span outside the song or empty, a margin out of range, a plan
+// that cannot be met, a song too short to extend on, or another model.
+EditResult edit_dance(const DanceFolder& folder, const audio::Audio& song, Models& models, const EditRequest& request,
                       const control::BeatGrid& grid);
+
+struct Trimmed {
+  Dance dance;
+  audio::Audio song;
+  nlohmann::json record;
+};
+// The frames of [from, to) (BeatGrid::time_of moments), motion and music, as they were. The
+// rest must be at least `min_frames` long (a model window, so that it can be edited again).
+Trimmed trim_dance(const DanceFolder& folder, const std::optional<std::string>& from,
+                   const std::optional<std::string>& to, const control::BeatGrid& grid, int64_t min_frames);
 
 }  // namespace troupe::generate

@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "audio/wav_write.h"
 #include "core/atomic_file.h"
@@ -124,22 +126,55 @@ void write_output(const std::string& dir, const Dance& dance, const audio::Audio
   }
 }
 
-std::vector<viewer::ViewerScene::EditedSpan> edited_spans(const json& report, int dancer_count, int frame_count) {
-  std::vector<viewer::ViewerScene::EditedSpan> spans;
+namespace {
+
+using EditedSpan = viewer::ViewerScene::EditedSpan;
+
+// A regenerating edit's span, when its record is well-formed.
+std::optional<EditedSpan> regenerated_span(const json& edit) {
+  const auto dancers = edit.value("dancers", json());
+  const auto frames = edit.value("regenerated_frames", json());
+  if (!dancers.is_array() || !frames.is_array() || frames.size() != 2 || !frames[0].is_number_integer() ||
+      !frames[1].is_number_integer() ||
+      !std::all_of(dancers.begin(), dancers.end(), [](const json& d) { return d.is_number_integer(); }))
+    return std::nullopt;
+  return EditedSpan{dancers.get<std::vector<int>>(), frames[0].get<int>(), frames[1].get<int>()};
+}
+
+// A trim renumbers the frames: the spans before it move back by its start and lose what it cut.
+void apply_trim(std::vector<EditedSpan>& spans, const json& trim) {
+  const auto from = trim.value("from_s", json()), to = trim.value("to_s", json());
+  if (!from.is_number() || !to.is_number()) return;
+  const int begin = static_cast<int>(std::lround(from.get<double>() * kFps));
+  const int end = static_cast<int>(std::lround(to.get<double>() * kFps));
+  std::vector<EditedSpan> kept;
+  for (EditedSpan span : spans) {
+    span.first_frame = std::max(span.first_frame, begin) - begin;
+    span.end_frame = std::min(span.end_frame, end) - begin;
+    if (span.first_frame < span.end_frame) kept.push_back(span);
+  }
+  spans = kept;
+}
+
+}  // namespace
+
+std::vector<EditedSpan> edited_spans(const json& report, int dancer_count, int frame_count) {
+  std::vector<EditedSpan> spans;
   const auto edits = report.value("edits", json::array());
   if (!edits.is_array()) return spans;
   for (const auto& edit : edits) {
-    const auto dancers = edit.value("dancers", json());
-    const auto frames = edit.value("regenerated_frames", json());
-    if (!dancers.is_array() || !frames.is_array() || frames.size() != 2 || !frames[0].is_number_integer() ||
-        !frames[1].is_number_integer() ||
-        !std::all_of(dancers.begin(), dancers.end(), [](const json& d) { return d.is_number_integer(); }))
-      continue;
-    const viewer::ViewerScene::EditedSpan span{dancers.get<std::vector<int>>(), frames[0].get<int>(), frames[1].get<int>()};
-    const bool fits = span.first_frame >= 0 && span.first_frame < span.end_frame && span.end_frame <= frame_count &&
-                      std::all_of(span.dancers.begin(), span.dancers.end(), [&](int d) { return d >= 0 && d < dancer_count; });
-    if (fits) spans.push_back(span);
+    if (!edit.is_object()) continue;
+    if (edit.contains("trimmed") && edit["trimmed"] == true) {
+      apply_trim(spans, edit);
+    } else if (const auto span = regenerated_span(edit)) {
+      spans.push_back(*span);
+    }
   }
+  const auto fits = [&](const EditedSpan& span) {
+    return span.first_frame >= 0 && span.first_frame < span.end_frame && span.end_frame <= frame_count &&
+           std::all_of(span.dancers.begin(), span.dancers.end(), [&](int d) { return d >= 0 && d < dancer_count; });
+  };
+  spans.erase(std::remove_if(spans.begin(), spans.end(), [&](const EditedSpan& s) { return !fits(s); }), spans.end());
   return spans;
 }
 

@@ -99,6 +99,21 @@ torch::Tensor planned_trajectories(const control::FormationPlan& plan, int64_t d
   return xy;
 }
 
+// The DBN's paths (C, frames - first, 2) metres for frames [first, frames), rolled out from
+// `seed` metres: (1, C, 2) a formation at frame `first`, or (1, C, H, 2) the paths of its first H
+// frames (returned as they were smoothed with the rest).
+torch::Tensor navigate(const audio::Audio& song, const std::string& source, Models& models,
+                       const GenerateOptions& options, const torch::Tensor& seed, int64_t first, int64_t frames) {
+  const motion::Normalizer& normalizer = models.dbn.data.normalizer;
+  const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
+  const auto music =
+      song_music_track(song, frames, feature_options(models), source).narrow(1, first, frames - first).to(options.device);
+  const auto normalized_seed = xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32).to(options.device);
+  const auto metres = dbn::generate_trajectories(models.dbn.model, normalized_seed, music, frames - first, &normalizer,
+                                                 &options.floor_limits);
+  return metres[0].to(torch::kCPU, torch::kFloat64);
+}
+
 // (C, T, 2) metres from the DBN, rolled out from a preset formation.
 torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string& source, Models& models,
                                      const GenerateOptions& options, int64_t frames) {
@@ -109,13 +124,15 @@ torch::Tensor navigator_trajectories(const audio::Audio& song, const std::string
     seed[0][d][0] = formation[static_cast<size_t>(d)].x;
     seed[0][d][1] = formation[static_cast<size_t>(d)].y;
   }
-  const motion::Normalizer& normalizer = models.dbn.data.normalizer;
-  const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
-  const auto music = song_music_track(song, frames, feature_options(models), source).to(options.device);
-  const auto normalized_seed = xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32).to(options.device);
-  const auto metres =
-      dbn::generate_trajectories(models.dbn.model, normalized_seed, music, frames, &normalizer, &options.floor_limits);
-  return metres[0].to(torch::kCPU, torch::kFloat64);
+  return navigate(song, source, models, options, seed, 0, frames);
+}
+
+// The first window begins with nothing known, or with the start pose.
+diffusion::Inpainting first_window_known(const Models& models, const GenerateOptions& options, int64_t dancers) {
+  if (!options.start_pose) return {};
+  const auto known =
+      start_pose_known(*options.start_pose, models.motion.data.normalizer, dancers, models.motion.data.window);
+  return {known.values.to(options.device), known.mask.to(options.device)};
 }
 
 // Stage 2: normalized motion (C, T, 151) along `requested` (C, T, 2) metres. A fixed-count
@@ -134,11 +151,12 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
   int64_t generated_until = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
     const int64_t start = starts[k];
-    const auto known = k == 0 ? torch::Tensor() : motion.narrow(2, start, generated_until - start);
-    const auto sample = diffusion.sample(music_features_at(song, start, features, source).to(options.device),
-                                         trajectory.narrow(2, start, window),
-                                         diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
-                                         diffusion::Inpainting{known, {}}, present);
+    const diffusion::Inpainting known = k == 0 ? first_window_known(models, options, conditions.dancers)
+                                               : diffusion::Inpainting{motion.narrow(2, start, generated_until - start), {}};
+    auto sample = diffusion.sample(music_features_at(song, start, features, source).to(options.device),
+                                   trajectory.narrow(2, start, window), diffusion::DdimOptions{options.sampling_steps, 1.0},
+                                   options.guidance_weight, known, present);
+    if (known.mask.defined()) sample = torch::where(known.mask, known.values, sample);  // the last x0 is the model's
     write_window(motion, sample, start, generated_until - start);
     generated_until = start + window;
     if (options.progress) options.progress("motion", k + 1, starts.size());
@@ -203,6 +221,17 @@ torch::Tensor floor_trajectories(const audio::Audio& song, const std::string& so
                       : navigator_trajectories(song, source, models, options, frames);
 }
 
+torch::Tensor continued_trajectories(const audio::Audio& song, const std::string& source, Models& models,
+                                     const GenerateOptions& options, const torch::Tensor& history, int64_t frames) {
+  const int64_t kept = history.size(1);
+  const int64_t seed_frames = std::min<int64_t>(kept, models.dbn.model->config().window);
+  const int64_t seed_start = kept - seed_frames;
+  models.to(options.device);
+  const auto paths =
+      navigate(song, source, models, options, history.narrow(1, seed_start, seed_frames).unsqueeze(0), seed_start, frames);
+  return paths.narrow(1, seed_frames, frames - kept);
+}
+
 Dance generate_dance(const audio::Audio& song, const std::string& source, Models& models,
                      const GenerateOptions& options) {
   check_overlap(models, options.overlap_frames);
@@ -219,8 +248,14 @@ Dance generate_dance(const audio::Audio& song, const std::string& source, Models
   const auto normalized = sample_motion(song, source, models, options, dance.requested);
   dance.seconds["motion"] = seconds_since(start);
 
-  const motion::DecodedMotion decoded =
-      motion::decode_motion(models.motion.data.normalizer.unnormalize(normalized.to(torch::kFloat64)));
+  const motion::Normalizer& normalizer = models.motion.data.normalizer;
+  auto metric = normalizer.unnormalize(normalized.to(torch::kFloat64));
+  if (options.start_pose) {  // the start pose comes back as given, even outside the training range
+    const int64_t first = motion::kRootEnd - 1, count = motion::kRot6dEnd - first;
+    metric.narrow(1, 0, 1).narrow(-1, first, count).copy_(
+        normalizer.unnormalize_unclipped(normalized.narrow(1, 0, 1).to(torch::kFloat64)).narrow(-1, first, count));
+  }
+  const motion::DecodedMotion decoded = motion::decode_motion(metric);
   dance.poses = decoded.motion.poses;
   dance.trans = decoded.motion.trans.clone();
   // The condition, exactly: un-normalizing clips to the training range, the plan need not. A

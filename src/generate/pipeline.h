@@ -25,6 +25,7 @@
 #include "control/plan.h"
 #include "diffusion/precision.h"
 #include "generate/models.h"
+#include "generate/start_pose.h"
 #include "model/dbn/floor_limits.h"
 
 namespace troupe::generate {
@@ -39,7 +40,7 @@ struct GenerateOptions {
   int64_t sampling_steps = 20;
   double guidance_weight = 2.0;
   // The denoiser's number format while sampling (diffusion/precision.h): bf16 is faster on CPUs
-  // with AVX-512 BF16, its samples close to fp32's (docs/tcdiff.md "Speed").
+  // with AVX-512 BF16, its samples close to fp32's (docs/tcdiff_bf16.md).
   diffusion::Precision precision = diffusion::Precision::kFp32;
   // Frames each window shares with the previous one. Inpainting makes a window continue what
   // came before, so 20 frames of a 4-s window join as smoothly as EDGE's half overlap (60
@@ -48,6 +49,7 @@ struct GenerateOptions {
   // Plant the feet where the model predicts contact (motion/foot_lock.h), after sampling.
   bool foot_lock = true;
   std::optional<control::FormationPlan> plan;  // stage 1 by the planner instead of the DBN
+  std::optional<StartPose> start_pose;         // every dancer's first frame (generate/start_pose.h)
   std::string seed_formation = "line";         // the DBN's first frame (control/formation.h preset)
   double seed_spacing = 1.2;
   dbn::FloorLimits floor_limits;  // the DBN's trajectories keep to them (a plan has its own)
@@ -96,6 +98,12 @@ int64_t song_frames(const audio::Audio& song, int64_t window, const std::string&
 // Stage 1 alone: (C, T, 2) metres, T = song_frames. Throws Error as generate_dance does.
 torch::Tensor floor_trajectories(const audio::Audio& song, const std::string& source, Models& models,
                                  const GenerateOptions& options);
+
+// Stage 1 continued after the paths `history` (C, H, 2) metres of frames [0, H): the DBN's
+// paths (C, frames - H, 2) for frames [H, frames), rolled out from the last DBN window of the
+// history (the song is the one the history was danced to, at least `frames` long).
+torch::Tensor continued_trajectories(const audio::Audio& song, const std::string& source, Models& models,
+                                     const GenerateOptions& options, const torch::Tensor& history, int64_t frames);
 
 // Runs both stages. Throws Error for a dancer count the models cannot serve, a plan for another
 // count, an overlap outside 1 .. L-1, or a song shorter than one window. Deterministic for a given seed on one machine.

@@ -32,6 +32,7 @@ class Adan {
   void step();
   void zero_grad();
   int64_t steps() const { return step_; }
+  void set_learning_rate(double lr) { options_.lr = lr; }  // for a schedule, before step()
 
   // Optimizer state (step count, moments, previous gradients) for checkpoints and resume.
   void save(torch::serialize::OutputArchive& archive, const std::string& key = "adan") const;

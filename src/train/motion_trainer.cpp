@@ -1,6 +1,7 @@
 #include "train/motion_trainer.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.h"
 #include "model/tcdiff/checkpoint.h"
@@ -76,9 +77,34 @@ diffusion::MotionLosses MotionTrainer::losses(const std::string& split, const st
                                     on_device(batch.music, device), on_device(batch.present, device));
 }
 
+double MotionTrainer::learning_rate(int64_t step) const {
+  if (options_.lr_final >= 1.0 || options_.total_steps <= 0) return options_.lr;
+  const double progress = std::min(1.0, static_cast<double>(step) / static_cast<double>(options_.total_steps));
+  const double cosine = 0.5 * (1.0 + std::cos(M_PI * progress));
+  return options_.lr * (options_.lr_final + (1.0 - options_.lr_final) * cosine);
+}
+
+void MotionTrainer::use_normalizer(const motion::Normalizer& normalizer) {
+  data_.normalizer = normalizer;
+  diffusion_ = diffusion::TrajectoryDiffusion(model_, normalizer);
+}
+
+void MotionTrainer::start_from(const TrainedMotion& weights) {
+  require_same_config(weights.model->config(), model_->config(), "motion");
+  const TrainingData& d = weights.data;
+  if (d.features != data_.features || d.window != data_.window || d.pad_to != data_.pad_to)
+    throw Error("the initial weights were trained on windows of other music features, length or padding than this "
+                "dataset cache's: prepare the cache with the options they were trained with");
+  copy_weights(*weights.model, *model_);
+  ema_ = Ema(*model_, options_.ema_beta);
+  // The weights read motion in their own normalized units: keep them, whatever this cache's are.
+  use_normalizer(d.normalizer);
+}
+
 LossTerms MotionTrainer::train_step(const StepContext& context) {
   const auto shard = context.shard(options_.batch);
   const auto windows = shard.rows(sampler_.draw(context.rng, options_.batch));
+  optimizer_.set_learning_rate(learning_rate(context.step));
   optimizer_.zero_grad();
   const model::ShardScope scope(shard);
   const diffusion::MotionLosses loss = losses(split_, windows);
@@ -118,7 +144,9 @@ void MotionTrainer::save(torch::serialize::OutputArchive& archive) const {
 void MotionTrainer::load(torch::serialize::InputArchive& archive) {
   const auto stored = tcdiff::load_denoiser(archive);
   require_same_config(stored->config(), model_->config(), "motion");
-  data_.require_same(TrainingData::load(archive));
+  const TrainingData stored_data = TrainingData::load(archive);
+  data_.require_same(stored_data);
+  use_normalizer(stored_data.normalizer);  // a fine-tuning run's normalizer is its initial weights'
   copy_weights(*stored, *model_);
   ema_.load(archive);
   optimizer_.load(archive);
@@ -135,8 +163,10 @@ nlohmann::json MotionTrainer::describe() const {
           {"options",
            {{"batch", options_.batch},
             {"lr", options_.lr},
+            {"lr_final", options_.lr_final},
             {"ema_beta", options_.ema_beta},
-            {"clip_grad_norm", options_.clip_grad_norm}}}};
+            {"clip_grad_norm", options_.clip_grad_norm},
+            {"init", options_.init}}}};
 }
 
 TrainedMotion load_trained_motion(const std::string& checkpoint_path) {

@@ -27,6 +27,10 @@ struct MotionTrainOptions {
   // Adan's learning rate. The official 5e-5 suits 8 GPU-days; short CPU runs of the tiny and
   // small models learn visibly only with more (motion_train_defaults).
   double lr = 5e-5;
+  // Cosine annealing: the rate falls from lr to lr * lr_final over total_steps (1: constant).
+  double lr_final = 1.0;
+  int64_t total_steps = 0;
+  std::string init;  // where start_from's weights came from, recorded in config.json
   // EMA decay (official 0.9999), warmed up as min(beta, (1 + k) / (10 + k)) after k updates,
   // so the average is usable long before 1 / (1 - beta) steps.
   double ema_beta = 0.9999;
@@ -40,6 +44,13 @@ struct MotionTrainOptions {
 // (lr 4e-4, Adan's own default) and "tiny" (lr 1e-3) use beta 0.999.
 MotionTrainOptions motion_train_defaults(const std::string& preset);
 
+// What generation needs from a motion run's checkpoint: the EMA-averaged denoiser.
+struct TrainedMotion {
+  tcdiff::Denoiser model;
+  TrainingData data;
+  int64_t steps = 0;
+};
+
 class MotionTrainer : public Trainee {
  public:
   // The config's window is set to the cache's (the denoiser runs on any length). Throws Error
@@ -50,19 +61,24 @@ class MotionTrainer : public Trainee {
   CheckpointFormat checkpoint_format() const override { return kMotionRunFormat; }
   std::vector<torch::Tensor> parameters() const override { return model_->parameters(); }
   LossTerms train_step(const StepContext& context) override;
-  double learning_rate(int64_t) const override { return options_.lr; }
+  double learning_rate(int64_t step) const override;
   LossTerms validate() override;
   void save(torch::serialize::OutputArchive& archive) const override;
   void load(torch::serialize::InputArchive& archive) override;
   nlohmann::json describe() const override;
 
   tcdiff::Denoiser& model() { return model_; }
+  // Fine-tuning: starts both the live weights and their EMA from `weights` (same config; the
+  // cache must have the normalizer and features they were trained with). A resumed run's
+  // checkpoint replaces them.
+  void start_from(const TrainedMotion& weights);
   // The EMA weights in a model of the same config (what generation samples with).
   tcdiff::Denoiser averaged_model() const;
 
  private:
   // The diffusion losses of cache windows (normalized x0 (B, C, L, 151), music (B, L, F)).
   diffusion::MotionLosses losses(const std::string& split, const std::vector<int64_t>& windows);
+  void use_normalizer(const motion::Normalizer& normalizer);
 
   const data::DatasetCache& cache_;
   MotionTrainOptions options_;
@@ -76,12 +92,6 @@ class MotionTrainer : public Trainee {
   Ema ema_;
 };
 
-// What generation needs from a motion run's checkpoint: the EMA-averaged denoiser.
-struct TrainedMotion {
-  tcdiff::Denoiser model;
-  TrainingData data;
-  int64_t steps = 0;
-};
 TrainedMotion load_trained_motion(const std::string& checkpoint_path);  // errors name the path
 
 }  // namespace troupe::train

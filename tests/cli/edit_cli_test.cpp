@@ -133,6 +133,83 @@ TEST_F(Edit, AnotherSeedIsAnotherTake) {
   EXPECT_TRUE(same(a, b, 0, 10));  // before the span both keep the old dance
 }
 
+// The largest floor step (m) of any dancer between frames t - 1 and t.
+double floor_step(const Frames& trans, size_t t) {
+  double largest = 0;
+  for (size_t d = 0; d < trans.shape[0]; ++d)
+    largest = std::max(largest, std::hypot(trans.at(d, t)[0] - trans.at(d, t - 1)[0], trans.at(d, t)[1] - trans.at(d, t - 1)[1]));
+  return largest;
+}
+
+TEST_F(Edit, AFormationPlanGivesTheSpanNewPathsThatMeetTheKeptOnes) {
+  const std::string plan = path("circle.json");
+  std::ofstream(plan) << R"({"min_distance": 0.5, "keyframes": [{"time": 2.5, "formation": "circle", "spacing": 1.6}]})";
+  const auto r = edit("dance", "circle", "--from 0.5 --to 4.5 --formation " + plan);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto record = report("circle")["edit"];
+  EXPECT_EQ(record["formation"], plan);
+  EXPECT_EQ(record["dancers"], nlohmann::json::array({0, 1, 2}));
+  const auto before = read_frames(path("dance"), "trans"), after = read_frames(path("circle"), "trans");
+  // Outside the span the floor paths are the old ones; inside they stand in the plan's circle.
+  for (size_t d = 0; d < 3; ++d) {
+    for (size_t t = 0; t < before.shape[1]; ++t)
+      if (t < 15 || t >= 135) ASSERT_TRUE(same(before, after, d, t, 0, 2)) << "dancer " << d << " frame " << t;
+  }
+  // At 2.5 s the three stand on a circle whose nearest two are 1.6 m apart: an equilateral triangle.
+  for (size_t a = 0; a < 3; ++a) {
+    const size_t b = (a + 1) % 3;
+    EXPECT_NEAR(std::hypot(after.at(a, 75)[0] - after.at(b, 75)[0], after.at(a, 75)[1] - after.at(b, 75)[1]), 1.6, 1e-6);
+  }
+  // No jump where the new paths meet the kept ones, and the spacing holds everywhere.
+  const double top_step = 2.5 / 30 + 1e-9;  // the plan's top speed, per frame
+  EXPECT_LE(floor_step(after, 15), top_step);
+  EXPECT_LE(floor_step(after, 135), top_step);
+  EXPECT_GE(report("circle")["group"]["min_root_distance_m"].get<double>(), 0.5);
+  // The body follows the new paths: its joints over the span are new.
+  EXPECT_FALSE(same(read_frames(path("dance"), "joints"), read_frames(path("circle"), "joints"), 0, 75));
+}
+
+TEST_F(Edit, TrimThenExtendKeepsTheDanceAndContinuesIt) {
+  // Trim: the first 4.5 s, motion and music, as they were.
+  auto r = edit("dance", "short", "--trim --to 4.5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto full = read_frames(path("dance"), "poses"), cut = read_frames(path("short"), "poses");
+  ASSERT_EQ(cut.shape[1], 135u);
+  for (size_t d = 0; d < 3; ++d)
+    for (size_t t = 0; t < 135; ++t) ASSERT_TRUE(same(full, cut, d, t)) << "dancer " << d << " frame " << t;
+  EXPECT_EQ(report("short")["frames"], 135);
+  EXPECT_TRUE(report("short")["edit"]["trimmed"].get<bool>());
+
+  // Extend it again to the song's 5 s: the kept 4.5 s (less the margin) stay, the rest is new.
+  r = edit("short", "long", "--extend 0.5s --song " + std::string(TROUPE_SHARED_DIR) + "/audio_golden_librosa092/mix.wav");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto longer = read_frames(path("long"), "poses");
+  ASSERT_EQ(longer.shape[1], 150u);
+  for (size_t d = 0; d < 3; ++d)
+    for (size_t t = 0; t < 135 - 8; ++t) ASSERT_TRUE(same(cut, longer, d, t)) << "dancer " << d << " frame " << t;
+  const auto record = report("long")["edit"];
+  EXPECT_DOUBLE_EQ(record["extended_s"].get<double>(), 0.5);
+  EXPECT_EQ(report("long")["edits"].size(), 2u);  // the trim, then the extension
+  const auto joints = read_frames(path("long"), "joints");
+  const double largest = largest_step(read_frames(path("dance"), "joints"));
+  EXPECT_LE(joint_step(joints, 127), largest);
+  EXPECT_LE(joint_step(joints, 135), largest);
+  const auto trans = read_frames(path("long"), "trans");
+  EXPECT_LE(floor_step(trans, 135), 2.5 / 30);
+  EXPECT_GE(report("long")["group"]["min_root_distance_m"].get<double>(), 0.5);
+}
+
+TEST_F(Edit, GenerateCanBeginInAGivenPose) {
+  const auto r = run_troupe("--quiet generate " + std::string(TROUPE_SHARED_DIR) +
+                            "/audio_golden_librosa092/mix.wav --dancers 2 --steps 4 --no-blend --no-foot-lock "
+                            "--start-pose " + path("dance") + "/motion.npz --start-pose-frame 60 --out " + path("posed"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto source = read_frames(path("dance"), "poses"), posed = read_frames(path("posed"), "poses");
+  for (size_t d = 0; d < 2; ++d)
+    for (size_t k = 0; k < 72; ++k) EXPECT_NEAR(posed.at(d, 0)[k], source.at(0, 60)[k], 1e-4) << "dancer " << d << " value " << k;
+  EXPECT_EQ(report("posed")["start_pose"]["frame"], 60);
+}
+
 TEST_F(Edit, RefusalsAreOneLineAndWriteNothing) {
   // Another model made the dance.
   fs::copy(path("dance"), path("foreign"), fs::copy_options::recursive);
@@ -140,6 +217,7 @@ TEST_F(Edit, RefusalsAreOneLineAndWriteNothing) {
   foreign["model"] = "someone-elses-model";
   std::ofstream(path("foreign") + "/report.json") << foreign.dump();
   fs::create_directories(path("empty"));
+  std::ofstream(path("late.json")) << R"({"keyframes": [{"time": 3, "formation": "line"}]})";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"foreign --from 1", "was made with model \"someone-elses-model\""},
       {"dance --from 9", "--from 9 s is outside the dance (5 s)"},
@@ -149,6 +227,14 @@ TEST_F(Edit, RefusalsAreOneLineAndWriteNothing) {
       {"dance --from bar:x", "--from \"bar:x\": expected seconds"},
       {"dance --parts arms", "--parts \"arms\": expected upper, lower or body"},
       {"empty", "not a Troupe output folder: report.json is missing"},
+      {"dance --trim --to 3", "the trimmed dance would last 3 s, shorter than one 4-s window"},
+      {"dance --trim --dancers 1 --to 4.5", "--trim only cuts the dance"},
+      {"dance --extend 2", "--extend needs music for the new part"},
+      {"dance --extend 2 --song " + std::string(TROUPE_SHARED_DIR) + "/audio_golden_librosa092/mix.wav",
+       "--song lasts 5 s: extending the 5-s dance by 2 s needs a song at least 7 s long"},
+      {"dance --formation " + path("late.json") + " --dancers 1",
+       "--formation moves every dancer"},
+      {"dance --from 1 --to 2 --formation " + path("late.json"), "a keyframe at 3 s is outside the span (1 s to 2 s)"},
       {"nowhere", "not a Troupe output folder (not a folder)"}};
   for (const auto& [arguments, message] : cases) {
     const auto r = run_troupe("--quiet edit " + path(arguments.substr(0, arguments.find(' '))) +

@@ -139,7 +139,7 @@ TEST(Generate, TheSameSeedGivesTheSameDanceAndAnotherSeedAnother) {
 
 // bf16 follows the same path exactly and stays close to the fp32 dance of the same seed: with
 // the bundled model, 0.0021 m mean joint distance against 0.050 m for another seed's fp32 dance
-// (docs/tcdiff.md "bf16 sampling").
+// (docs/tcdiff_bf16.md, "Closeness to fp32").
 TEST(Generate, Bf16DancesCloseToTheFp32DanceOfItsSeed) {
   GenerateOptions options = planned(3, 1);
   options.precision = diffusion::Precision::kBf16;

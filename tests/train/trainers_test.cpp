@@ -186,6 +186,74 @@ TEST(MotionTrainer, ResumedCountAgnosticRunEqualsUninterruptedRun) {
       });
 }
 
+// Fine-tuning: the trainer starts from the given weights (live and averaged), keeps their
+// normalizer through training, saving and resuming, and refuses weights of another config or data shape.
+TEST(MotionTrainer, FineTuningStartsFromTheGivenWeightsAndKeepsTheirNormalizer) {
+  const auto cache = data::DatasetCache::open(Caches::cache("mixed"));
+  const auto clip = data::DatasetCache::open(Caches::cache("clip"));
+  auto options = motion_train_defaults("tiny");
+  options.batch = 2;
+  const auto config = tiny_motion(tcdiff::FusionMode::kCountAgnostic);
+  TempDir first("finetune_first");
+  torch::manual_seed(1);
+  MotionTrainer pretrained(cache, config, options);
+  run_training(pretrained, loop_in(first.str(), 2));
+  TrainedMotion weights = load_trained_motion(checkpoint_path(first.str()));
+  weights.data.normalizer = clip.normalizer();  // as if trained on other data
+
+  torch::manual_seed(2);  // other initial weights, replaced by start_from
+  MotionTrainer tuned(cache, config, options);
+  tuned.start_from(weights);
+  expect_same_weights(*tuned.model(), *weights.model);
+  expect_same_weights(*tuned.averaged_model(), *weights.model);
+  TempDir out("finetune_run");
+  run_training(tuned, loop_in(out.str(), 2));
+  const auto frames = torch::rand({5, 151}, torch::kFloat64);
+  const auto clip_normalized = clip.normalizer().normalize(frames);
+  ASSERT_FALSE(torch::equal(clip_normalized, cache.normalizer().normalize(frames))) << "the two caches must differ";
+  EXPECT_TRUE(torch::equal(load_trained_motion(checkpoint_path(out.str())).data.normalizer.normalize(frames), clip_normalized));
+  // A resumed run (without start_from) reads the normalizer back from its checkpoint.
+  MotionTrainer resumed(cache, config, options);
+  auto loop = loop_in(out.str(), 3);
+  loop.resume = true;
+  run_training(resumed, loop);
+  EXPECT_TRUE(torch::equal(load_trained_motion(checkpoint_path(out.str())).data.normalizer.normalize(frames), clip_normalized));
+
+  TrainedMotion padded = weights;
+  padded.data.pad_to = 3;
+  expect_contains(error_of([&] { tuned.start_from(padded); }), "other music features, length or padding");
+  MotionTrainer paper(cache, tiny_motion(tcdiff::FusionMode::kPaper), options);
+  expect_contains(error_of([&] { paper.start_from(weights); }), "another motion config");
+}
+
+TEST(MotionTrainer, CosineAnnealingFallsFromTheRateToItsFinalFraction) {
+  const auto cache = data::DatasetCache::open(Caches::cache("mixed"));
+  auto options = motion_train_defaults("tiny");
+  options.batch = 2;
+  options.lr = 1e-3;
+  MotionTrainer constant(cache, tiny_motion(tcdiff::FusionMode::kCountAgnostic), options);
+  EXPECT_DOUBLE_EQ(constant.learning_rate(0), 1e-3);
+  EXPECT_DOUBLE_EQ(constant.learning_rate(7), 1e-3);
+  options.lr_final = 0.1;
+  options.total_steps = 10;
+  MotionTrainer annealed(cache, tiny_motion(tcdiff::FusionMode::kCountAgnostic), options);
+  EXPECT_DOUBLE_EQ(annealed.learning_rate(0), 1e-3);
+  EXPECT_NEAR(annealed.learning_rate(5), 1e-3 * (0.1 + 0.9 * 0.5), 1e-15);  // half way down the cosine
+  EXPECT_NEAR(annealed.learning_rate(10), 1e-4, 1e-15);
+  EXPECT_GT(annealed.learning_rate(2), annealed.learning_rate(3));
+  // The run's log records the rate each step trained with.
+  TempDir out("anneal_log");
+  run_training(annealed, loop_in(out.str(), 10));
+  std::ifstream in(fs::path(out.str()) / "train_log.jsonl");
+  std::map<int64_t, double> logged;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("lr")) logged[j.at("step")] = j.at("lr");
+  }
+  ASSERT_FALSE(logged.empty());
+  for (const auto& [step, lr] : logged) EXPECT_DOUBLE_EQ(lr, annealed.learning_rate(step - 1)) << step;
+}
+
 TEST(RunCheckpoint, HoldsModelNormalizerAndDataForGeneration) {
   const auto cache = data::DatasetCache::open(Caches::cache("mixed"));
   auto options = motion_train_defaults("tiny");

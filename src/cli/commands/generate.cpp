@@ -33,6 +33,8 @@ struct Options {
   bool json = false;
   bool no_blend = false;
   std::string device = "cpu";
+  std::string start_pose;  // --start-pose file, read into generate.start_pose
+  int64_t start_frame = 0;
 };
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -54,6 +56,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   auto start = Clock::now();
   generate::Models models = generate::load_models(opt.model);
   seconds["load_model"] = seconds_since(start);
+  if (!opt.start_pose.empty()) opt.generate.start_pose = generate::read_start_pose(opt.start_pose, 0, opt.start_frame);
 
   start = Clock::now();
   const control::BeatGrid grid = generate::song_beat_grid(song);
@@ -78,6 +81,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   for (const double t : grid.beat_times) context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
   start = Clock::now();
   nlohmann::json report = generate::dance_report(dance, context);
+  if (opt.generate.start_pose) report["start_pose"] = {{"file", opt.start_pose}, {"frame", opt.start_frame}};
   generate::write_output(opt.out, dance, song, report, opt.generate.floor_limits.min_distance, !opt.no_blend);
   report["timings_s"]["output"] = seconds_since(start);
   if (opt.json) {
@@ -115,6 +119,12 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
       ->capture_default_str();
   cmd->add_flag("--foot-lock,!--no-foot-lock", opt->generate.foot_lock,
                 "Hold each foot still while the model predicts it on the floor (default: on)");
+  cmd->add_option("--start-pose", opt->start_pose,
+                  "Every dancer begins in this pose: a motion.npz or an AIOZ-GDance .pkl (its first dancer)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--start-pose-frame", opt->start_frame, "The frame of --start-pose to begin in")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--json", opt->json, "Print report.json instead of a summary");
   cmd->add_flag("--no-blend", opt->no_blend,
                 "Skip the Blender files (exports/dance.blend and .fbx), written when Blender is installed");

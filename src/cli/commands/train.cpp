@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "generate/models.h"
 #include "model/tcdiff/checkpoint.h"
 #include "core/error.h"
 #include "model/common/device.h"
@@ -161,6 +163,12 @@ int64_t most_common_count(const data::DatasetCache& cache) {
   return best;
 }
 
+// --init: a model directory's denoiser or a motion run's EMA weights.
+train::TrainedMotion initial_motion_weights(const std::string& path) {
+  if (std::filesystem::is_directory(path)) return generate::load_models(path).motion;
+  return train::load_trained_motion(path);
+}
+
 void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
   auto* cmd = train_cmd.add_subcommand("dbn", "Train the Dance-Beat Navigator (music -> floor trajectories)");
   struct Options : CommonOptions {
@@ -208,6 +216,8 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
     std::string ablation = "full";
     int64_t dancers = 0;
     double ema_beta = 0;
+    double lr_final = 1.0;
+    std::string init;
   };
   auto opt = std::make_shared<Options>();
   add_common_options(*cmd, *opt);
@@ -223,6 +233,14 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--ema-beta", opt->ema_beta, "EMA decay (default: 0.9999 paper, 0.999 tiny/small)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--lr-final", opt->lr_final,
+                  "Cosine annealing: the learning rate falls to this fraction of --lr by --steps (1: constant)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--init", opt->init,
+                  "Fine-tune: start from these weights, a model directory or a motion run's checkpoint.pt (same "
+                  "--config and --fusion; they keep their own normalizer)")
+      ->check(CLI::ExistingPath);
   cmd->callback([opt, &global] {
     const torch::Device device = training_device(*opt);
     if (launched_workers(*opt, global)) return;
@@ -235,6 +253,9 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
     if (opt->batch > 0) options.batch = opt->batch;
     if (opt->lr > 0) options.lr = opt->lr;
     if (opt->ema_beta > 0) options.ema_beta = opt->ema_beta;
+    options.lr_final = opt->lr_final;
+    options.total_steps = opt->steps;
+    options.init = opt->init;
     options.clip_grad_norm = opt->clip_grad;
     if (opt->dancers > 0) options.dancers = {opt->dancers};
     options.device = device;
@@ -242,6 +263,7 @@ void add_motion(CLI::App& train_cmd, const GlobalOptions& global) {
       config.dancers = opt->dancers > 0 ? opt->dancers : most_common_count(cache);
     torch::manual_seed(opt->seed);  // the initial weights
     train::MotionTrainer trainer(cache, config, options);
+    if (!opt->init.empty()) trainer.start_from(initial_motion_weights(opt->init));
     run(trainer, *opt, world, global.quiet);
   });
 }

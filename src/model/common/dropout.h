@@ -1,8 +1,8 @@
 #pragma once
 // Dropout with a counter-based mask: element i is kept unless hash(seed, i) falls below
 // p * 2^32, so a mask costs a few integer operations per element and vectorises, where
-// libtorch 1.13's CPU bernoulli_ draws every element from a serial generator (55 ms for the
-// 9 M attention weights of one paper-size TCDiff layer at batch 1, one thread; this mask: ~2 ms).
+// libtorch 1.13's CPU bernoulli_ draws every element from a serial generator (figures:
+// docs/tcdiff_kernels.md, "Training: dropout and Adan").
 // The seed is drawn from libtorch's default generator, so torch::manual_seed still fixes every
 // mask, whatever the thread count. A drop-in for torch::nn::Dropout (no parameters, so
 // checkpoints are unchanged): identity in eval mode, x * mask / (1 - p) in training.

@@ -40,7 +40,7 @@ TROUPE_INLINE float lane_sum(Lanes v) {
 }
 
 // The largest of x[0..n). On whole vectors: GCC left the same loop over a float array scalar
-// (16 vmaxss per step; 20 % of the denoiser's bf16 softmax).
+// (16 vmaxss per step; docs/tcdiff_kernels.md, "Softmax helpers").
 TROUPE_INLINE float max_of(const float* x, int64_t n) {
   float max = -std::numeric_limits<float>::infinity();
   int64_t i = 0;
@@ -112,9 +112,9 @@ TROUPE_INLINE float exp_nonpositive(float x) {
 
 // x[r][j] <- e^(x[r][j] - shift[r]) for x[r][j] <= shift[r] in each of R rows, sums[r] their
 // sum. The last n % kLanes values of a row go through one more whole vector, padded with -inf
-// (whose exponential is 0): one at a time, they took a quarter of a softmax over 750 keys. Rows
-// taken together overlap their final reductions: a bf16 softmax of 750 x 152 cross-attention
-// scores two rows at a time took 56 against 69 us, of 750 x 750 187 against 190 us.
+// (whose exponential is 0), instead of one at a time, which had taken a sizeable share of a
+// softmax's time. Rows taken together overlap their final reductions, whose latency one row
+// alone waits on (docs/tcdiff_kernels.md, "Softmax helpers").
 template <int R>
 TROUPE_INLINE void exponentiate_and_sum_rows(float* const (&x)[R], int64_t n, const float (&shift)[R],
                                              float (&sums)[R]) {

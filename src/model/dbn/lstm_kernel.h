@@ -1,8 +1,9 @@
 #pragma once
 // The recurrence of one LSTM layer on plain float arrays, for inference (no autograd). At the
 // DBN's generation sizes (C sequences of hidden 64), libtorch's LSTM spends its time in the
-// dozen operator calls of every step, not in arithmetic; this loop does a step in a few
-// microseconds. Torch-free, built like the attention kernel (model/common/vector_math.h).
+// dozen operator calls of every step, not in arithmetic; this loop does only the arithmetic
+// (docs/dbn_speed.md, "The kernels"). Torch-free, built like the attention kernel
+// (model/common/vector_math.h).
 #include <cstdint>
 
 namespace troupe::dbn::kernel {

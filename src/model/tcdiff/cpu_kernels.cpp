@@ -14,12 +14,10 @@ namespace {
 using namespace model::vector_math;
 
 // Queries per task, forward and backward: all 750 of a (sample, head) at the paper size. In the
-// backward pass dK and dV are then one product each instead of a sum over blocks: a paper-size
-// training step took 3.46 / 3.09 / 3.08 s against 3.68 / 3.28 / 3.28 s with blocks of 256
-// (alternating pairs, bench_tcdiff BM_TrainStepPaper). In the forward pass, a guided paper-size
-// self-attention (2, 8, 750, 64) on 2 threads took 10.1 ms against 10.3 / 10.7 / 10.8 / 11.2 ms
-// for blocks of 384 / 256 / 192 / 128 (best of 80 calls each, interleaved). The buffers are
-// up to 3 x 2.25 MB per thread.
+// backward pass dK and dV are then one product each instead of a sum over blocks, which made the
+// paper-size training step faster than blocks of 256; in the forward pass whole (sample, head)s
+// were also faster than every smaller block size measured (docs/tcdiff_kernels.md, "Attention by
+// blocks"). The buffers are up to 3 x 2.25 MB per thread.
 constexpr int64_t kQueryBlock = 1024;
 
 // Each row of s (rows x n, leading dimension n) -> e^(row + bias - max), in place: the softmax
@@ -180,7 +178,8 @@ torch::Tensor film_residual_of(const torch::Tensor& x, const torch::Tensor& y, c
 }
 
 // The (rows, cols) matrix at t's element (b, h, first, 0), with t's strides. Made without the
-// dispatcher's select and narrow, which took ~6 ms of a guided paper-size forward (~400 ms).
+// dispatcher's select and narrow, whose overhead showed in a guided paper-size forward
+// (docs/tcdiff_kernels.md, "Attention by blocks").
 torch::Tensor matrix_at(const torch::Tensor& t, int64_t b, int64_t h, int64_t first, int64_t rows, int64_t cols) {
   const auto offset = b * t.stride(0) + h * t.stride(1) + first * t.stride(2);
   return torch::from_blob(static_cast<char*>(t.data_ptr()) + offset * t.element_size(), {rows, cols},
@@ -325,8 +324,8 @@ class BlockedAttention : public torch::autograd::Function<BlockedAttention> {
   }
 };
 
-// bf16 attention without gradients: the same blocks, with oneDNN's bf16 products (about twice
-// fp32's rate on AVX-512 BF16) and the softmax in float; the weights, rounded to bf16, are
+// bf16 attention without gradients: the same blocks, with oneDNN's bf16 products (faster than
+// fp32's on AVX-512 BF16) and the softmax in float; the weights, rounded to bf16, are
 // normalised before the product with v.
 torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
                                                const torch::Tensor& bias) {
@@ -334,9 +333,9 @@ torch::Tensor blocked_attention_bf16_inference(const torch::Tensor& q, const tor
   auto out = torch::empty({batch, queries, heads, dim}, q.options());
   const auto out_heads = out.transpose(1, 2);
   const int64_t blocks = (queries + kQueryBlock - 1) / kQueryBlock;
-  // oneDNN's bf16 product weights x v runs ~25 % slower when v's rows are a head's slice of
-  // (Lk, heads x d) rows, as split heads are: one copy to rows of d per head (~20 us for 750
-  // keys) saves ~60 us per head. fp32 products show no such difference.
+  // oneDNN's bf16 product weights x v runs slower when v's rows are a head's slice of
+  // (Lk, heads x d) rows, as split heads are: one copy to rows of d per head costs less than it
+  // saves. fp32 products show no such difference (docs/tcdiff_kernels.md, "Attention by blocks").
   const auto v_heads = v.contiguous();
   at::parallel_for(0, batch * heads * blocks, 1, [&](int64_t begin, int64_t end) {
     auto buffer = torch::empty({std::min(kQueryBlock, queries) * keys}, q.options());

@@ -63,7 +63,7 @@ torch::Tensor FootworkAdaptorImpl::forward(const torch::Tensor& raw, const torch
   }
   // The adapted motion a = r + h replaces r on the lower body: x0 = r + lower * h, exactly (h is
   // added where the mask is 1 and multiplied by 0 elsewhere), in one pass instead of a gather and
-  // a scatter of 59 strided channels (0.5-0.9 ms of the adaptor's 5 ms in bf16).
+  // a scatter of 59 strided channels (docs/tcdiff_kernels.md, "Footwork Adaptor").
   const auto lower = torch::zeros({raw.size(-1)}, raw.options()).index_fill_(0, lower_body_, 1);
   return torch::addcmul(raw, h, lower);
 }

@@ -41,8 +41,8 @@ class FootworkAdaptorImpl : public torch::nn::Module {
   // of to_context's three column blocks applied to their parts: the time once per sample, the
   // music once per frame, and the displacement through the embedding and its block folded into
   // one 2 -> d_ctx map. The same linear map without a (B, C, S, 3d) concatenation and a 3d-wide
-  // product per token: at the paper size (2 x 5 dancers x 150 frames, 2 threads) the adaptor took
-  // 5.0 ms instead of 7.9 in bf16 and 10.4 ms instead of 19 in fp32.
+  // product per token, which made the adaptor markedly slower in bf16 and fp32
+  // (docs/tcdiff_kernels.md, "Footwork Adaptor").
   // time (B, d), music (B, S, d), displacement (B, C, S, 2) -> (B, C, S, d_ctx)
   torch::Tensor context_of(const torch::Tensor& time, const torch::Tensor& music, const torch::Tensor& displacement);
 

@@ -27,11 +27,10 @@ struct KeysValues {
 };
 
 // torch::nn::Linear (the same parameters) whose CPU inference runs on oneDNN with the bias in the
-// product: float32 on its inner product instead of the BLAS (1500 x 512 x 512, the denoiser's
-// commonest product at the paper size, took 2.2-2.4 ms against 2.5-2.7 ms, 2 threads,
-// docs/tcdiff.md "Speed"), bf16 as one addmm of the rows (1.31 against 1.42 ms for nn::Linear's
-// product and separate bias pass). With gradients, on other devices and dtypes, or without oneDNN
-// in libtorch, it is nn::Linear.
+// product: float32 on its inner product instead of the BLAS, which is faster at the denoiser's
+// commonest product, bf16 as one addmm of the rows instead of nn::Linear's product and separate
+// bias pass (docs/tcdiff_kernels.md, "Linear layers on oneDNN"). With gradients, on other devices
+// and dtypes, or without oneDNN in libtorch, it is nn::Linear.
 class LinearOneDnnImpl : public torch::nn::LinearImpl {
  public:
   using torch::nn::LinearImpl::LinearImpl;
@@ -63,9 +62,9 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
 TORCH_MODULE(MultiHeadAttention);
 
 // LayerNorm (the same parameters and results as torch::nn::LayerNorm) that normalizes inputs of
-// other types in fp32 and returns their type: libtorch 1.13's bf16 LayerNorm on the CPU is about
-// 15x slower than its fp32 one (docs/tcdiff.md "Speed"). CPU bf16 inference runs each row in
-// float in one pass (layer_norm_bf16), without float copies of the input and output.
+// other types in fp32 and returns their type: libtorch 1.13's bf16 LayerNorm on the CPU is far
+// slower than its fp32 one (docs/tcdiff_kernels.md, "bf16 LayerNorm"). CPU bf16 inference runs
+// each row in float in one pass (layer_norm_bf16), without float copies of the input and output.
 class LayerNormFp32Impl : public torch::nn::LayerNormImpl {
  public:
   using torch::nn::LayerNormImpl::LayerNormImpl;

@@ -24,8 +24,9 @@ class MultiDancerTransformerImpl : public torch::nn::Module {
   // (B, ...), memory, time and music (G B, ...) -> (G B, C, S, 151). The first block's
   // self-attention, before any condition, then runs once (DecoderBlockImpl::self_attended).
   // Everything after it works on each of the G B rows alone, and in CPU inference runs one share
-  // of the rows per thread where they split evenly (model::map_batch_per_thread): a guided bf16
-  // sample at the paper size took about 0.94 of the time on 2 threads (docs/tcdiff.md, "Sixth round").
+  // of the rows per thread where they split evenly (model::map_batch_per_thread), so that the
+  // threads do not wait on each other for every small operation (docs/tcdiff_kernels.md,
+  // "Guidance rows per thread").
   torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& memory, const torch::Tensor& time,
                         const torch::Tensor& music, const torch::Tensor& trajectory, const torch::Tensor& present = {},
                         const std::vector<KeysValues>* memory_prefix = nullptr);
