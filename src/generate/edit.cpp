@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include "core/error.h"
@@ -243,9 +244,42 @@ double return_time(const control::Formation& from, const control::Formation& to,
   return std::max(1.0, 1.25 * 15.0 / 8.0 * farthest / max_speed);
 }
 
+// The planner's paths start and end at rest; the kept ones may be moving. Over the margin's
+// length inside each end of the span, `planned` (C, T, 2) turns from `kept` into the plan by a
+// smootherstep weight (zero slope at both ends), so the roots keep their velocity at the seams.
+torch::Tensor eased_into(const torch::Tensor& kept, const torch::Tensor& planned, const Frames& f) {
+  const int64_t frames = kept.size(1);
+  auto weight = torch::zeros({frames}, torch::kFloat64);
+  weight.narrow(0, f.begin, f.end - f.begin).fill_(1);
+  const auto ramp = [&](int64_t first, int64_t length, bool rising) {
+    if (length <= 0) return;
+    auto u = torch::arange(0, length, torch::kFloat64) / static_cast<double>(length);
+    if (!rising) u = 1 - (u + 1.0 / static_cast<double>(length));
+    weight.narrow(0, first, length).copy_(u * u * u * (u * (6 * u - 15) + 10));
+  };
+  const int64_t span = f.end - f.begin;
+  const int64_t before = std::min(f.begin - f.region_begin, span / 2), after = std::min(f.region_end - f.end, span / 2);
+  ramp(f.begin, before, true);
+  if (f.end < frames) ramp(f.end - after, after, false);
+  const auto w = weight.view({1, frames, 1});
+  return kept + w * (planned - kept);
+}
+
+// The closest two roots come over the span's frames, metres.
+double closest_distance(const torch::Tensor& paths, const Frames& f) {
+  const auto span = paths.narrow(1, f.begin, f.end - f.begin);  // (C, S, 2)
+  const int64_t dancers = paths.size(0);
+  double closest = std::numeric_limits<double>::infinity();
+  for (int64_t a = 0; a < dancers; ++a)
+    for (int64_t b = a + 1; b < dancers; ++b)
+      closest = std::min(closest, (span[a] - span[b]).norm(2, -1).min().item<double>());
+  return closest;
+}
+
 // --formation: `paths` (C, T, 2) with frames [f.begin, f.end) planned from the kept positions at
 // f.begin through the plan's keyframes and swaps and, unless the span ends the dance, back to the
-// kept positions at f.end, as late as the plan's top speed allows.
+// kept positions at f.end, as late as the plan's top speed allows; eased into the kept paths at
+// both ends unless easing would bring two dancers closer than the plan's minimum distance.
 torch::Tensor planned_span(const control::FormationPlan& plan, const torch::Tensor& paths, const Frames& f) {
   const int64_t frames = paths.size(1);
   const double begin = static_cast<double>(f.begin) / kFps, end = static_cast<double>(f.end) / kFps;
@@ -282,7 +316,8 @@ torch::Tensor planned_span(const control::FormationPlan& plan, const torch::Tens
       a[d][t][1] = p.y;
     }
   }
-  return result;
+  const auto eased = eased_into(paths, result, f);
+  return closest_distance(eased, f) >= plan.options.min_distance ? eased : result;
 }
 
 }  // namespace

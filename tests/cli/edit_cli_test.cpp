@@ -164,6 +164,10 @@ TEST_F(Edit, AFormationPlanGivesTheSpanNewPathsThatMeetTheKeptOnes) {
   const double top_step = 2.5 / 30 + 1e-9;  // the plan's top speed, per frame
   EXPECT_LE(floor_step(after, 15), top_step);
   EXPECT_LE(floor_step(after, 135), top_step);
+  for (size_t t = 16; t < 135; ++t) EXPECT_LE(floor_step(after, t), top_step) << t;
+  // Eased in and out: beside the seams the roots move as the kept ones did.
+  EXPECT_NEAR(floor_step(after, 16), floor_step(before, 16), 0.005);
+  EXPECT_NEAR(floor_step(after, 134), floor_step(before, 134), 0.005);
   EXPECT_GE(report("circle")["group"]["min_root_distance_m"].get<double>(), 0.5);
   // The body follows the new paths: its joints over the span are new.
   EXPECT_FALSE(same(read_frames(path("dance"), "joints"), read_frames(path("circle"), "joints"), 0, 75));
@@ -180,15 +184,18 @@ TEST_F(Edit, TrimThenExtendKeepsTheDanceAndContinuesIt) {
   EXPECT_EQ(report("short")["frames"], 135);
   EXPECT_TRUE(report("short")["edit"]["trimmed"].get<bool>());
 
-  // Extend it again to the song's 5 s: the kept 4.5 s (less the margin) stay, the rest is new.
-  r = edit("short", "long", "--extend 0.5s --song " + std::string(TROUPE_SHARED_DIR) + "/audio_golden_librosa092/mix.wav");
+  // Extend it by 0.4 s on the 5-s song: the kept 4.5 s (less the margin) stay, the rest is new.
+  r = edit("short", "long", "--extend 0.4s --song " + std::string(TROUPE_SHARED_DIR) + "/audio_golden_librosa092/mix.wav");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto longer = read_frames(path("long"), "poses");
-  ASSERT_EQ(longer.shape[1], 150u);
+  ASSERT_EQ(longer.shape[1], 147u);
+  // The music is the song up to the new end: 147 frames' worth of samples against the trim's 135.
+  const auto data_bytes = [](const std::string& dir) { return fs::file_size(dir + "/music.wav") - 44; };
+  EXPECT_EQ(data_bytes(path("long")) * 135, data_bytes(path("short")) * 147);
   for (size_t d = 0; d < 3; ++d)
     for (size_t t = 0; t < 135 - 8; ++t) ASSERT_TRUE(same(cut, longer, d, t)) << "dancer " << d << " frame " << t;
   const auto record = report("long")["edit"];
-  EXPECT_DOUBLE_EQ(record["extended_s"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(record["extended_s"].get<double>(), 0.4);
   EXPECT_EQ(report("long")["edits"].size(), 2u);  // the trim, then the extension
   const auto joints = read_frames(path("long"), "joints");
   const double largest = largest_step(read_frames(path("dance"), "joints"));

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "audio/slice.h"
 #include "cli/progress.h"
 #include "core/error.h"
 #include "generate/edit.h"
@@ -90,7 +91,10 @@ Outcome edited(const Options& opt, const generate::DanceFolder& folder, generate
   if (!opt.formation.empty())
     request.plan = control::load_plan(opt.formation, static_cast<int>(folder.motion.dancers()), grid);
   auto edit = generate::edit_dance(folder, song, models, request, grid);
-  return {std::move(edit.dance), song, grid, std::move(edit.record), request.sampling.seed};
+  // An extension's music is the longer song up to the dance's new end.
+  const auto samples = static_cast<size_t>(std::llround(edit.dance.frames() * song.sample_rate / generate::kFps));
+  const audio::Audio music = opt.extend.empty() ? song : audio::slice_samples(song, 0, samples);
+  return {std::move(edit.dance), music, grid, std::move(edit.record), request.sampling.seed};
 }
 
 void print_summary(const Options& opt, const nlohmann::json& record) {
