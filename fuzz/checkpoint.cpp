@@ -5,7 +5,7 @@
 #include <string>
 
 #include "fuzz_input.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = troupe::fuzz::input_file(data, size, ".pt");

@@ -16,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 WORK=${WORK:-/var/tmp/troupe-bundle-v3}
 MOTION_STEPS=${MOTION_STEPS:-14000}
-ANNEAL_STEPS=${ANNEAL_STEPS:-4000}
+ANNEAL_STEPS=${ANNEAL_STEPS:-2500}
 MOTION_INIT=${MOTION_INIT:-}
 DBN_STEPS=${DBN_STEPS:-2000}
 MODEL_ID=${MODEL_ID:-troupe-synth-v3}

@@ -159,7 +159,7 @@ torch::Tensor sample_free_part(const audio::Audio& song, const std::string& sour
     auto current = motion.narrow(2, start, window);
     const auto sample = diffusion.sample(window_music(song, start, models, source).to(options.device),
                                          conditions.trajectory.narrow(2, start, window),
-                                         diffusion::DdimOptions{options.sampling_steps, 1.0}, options.guidance_weight,
+                                         options.ddim(), options.guidance_weight,
                                          diffusion::Inpainting{current, ~newly_free}, conditions.present);
     auto written = current.clone();
     write_window(written, sample, 0, remade);

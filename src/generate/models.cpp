@@ -10,7 +10,7 @@
 #include "core/input.h"
 #include "model/dbn/checkpoint.h"
 #include "model/tcdiff/checkpoint.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
 
 namespace troupe::generate {
 
@@ -60,20 +60,20 @@ std::string read_model_id(const std::string& dir) {
   }
 }
 
-const train::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};
-const train::CheckpointFormat kMotionFile{"troupe-model-motion", kModelVersion};
+const model::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};
+const model::CheckpointFormat kMotionFile{"troupe-model-motion", kModelVersion};
 
-train::TrainedDbn load_dbn_file(const std::string& path) {
-  return train::load_checkpoint(path, kDbnFile, [](torch::serialize::InputArchive& archive) {
-    return train::TrainedDbn{dbn::load_dbn(archive), train::TrainingData::load(archive),
-                             train::read_int(archive, "run.step")};
+dbn::TrainedDbn load_dbn_file(const std::string& path) {
+  return model::load_checkpoint(path, kDbnFile, [](torch::serialize::InputArchive& archive) {
+    return dbn::TrainedDbn{dbn::load_dbn(archive), model::TrainingData::load(archive),
+                             model::read_int(archive, "run.step")};
   });
 }
 
-train::TrainedMotion load_motion_file(const std::string& path) {
-  return train::load_checkpoint(path, kMotionFile, [](torch::serialize::InputArchive& archive) {
-    return train::TrainedMotion{tcdiff::load_denoiser(archive), train::TrainingData::load(archive),
-                                train::read_int(archive, "run.step")};
+tcdiff::TrainedMotion load_motion_file(const std::string& path) {
+  return model::load_checkpoint(path, kMotionFile, [](torch::serialize::InputArchive& archive) {
+    return tcdiff::TrainedMotion{tcdiff::load_denoiser(archive), model::TrainingData::load(archive),
+                                model::read_int(archive, "run.step")};
   });
 }
 
@@ -92,28 +92,26 @@ Models load_models(const std::string& dir) {
   return models;
 }
 
-void pack_models(const std::string& dbn_run_checkpoint, const std::string& motion_run_checkpoint,
-                 const std::string& out_dir, const std::string& id, const nlohmann::json& card) {
-  const train::TrainedDbn navigator = train::load_trained_dbn(dbn_run_checkpoint);
-  const train::TrainedMotion denoiser = train::load_trained_motion(motion_run_checkpoint);  // EMA weights
+void pack_models(const dbn::TrainedDbn& navigator, const tcdiff::TrainedMotion& denoiser, const std::string& out_dir,
+                 const std::string& id, const nlohmann::json& card) {
   fs::create_directories(out_dir);
-  train::save_checkpoint((fs::path(out_dir) / "dbn.pt").string(), kDbnFile, [&](torch::serialize::OutputArchive& a) {
+  model::save_checkpoint((fs::path(out_dir) / "dbn.pt").string(), kDbnFile, [&](torch::serialize::OutputArchive& a) {
     dbn::save_dbn(a, navigator.model);
     navigator.data.save(a);
-    train::write_int(a, "run.step", navigator.steps);
+    model::write_int(a, "run.step", navigator.steps);
   });
-  train::save_checkpoint((fs::path(out_dir) / "motion.pt").string(), kMotionFile,
+  model::save_checkpoint((fs::path(out_dir) / "motion.pt").string(), kMotionFile,
                          [&](torch::serialize::OutputArchive& a) {
                            tcdiff::save_denoiser(a, denoiser.model);
                            denoiser.data.save(a);
-                           train::write_int(a, "run.step", denoiser.steps);
+                           model::write_int(a, "run.step", denoiser.steps);
                          });
   nlohmann::json full_card = card;
   full_card["features"] = navigator.data.features == audio::FeatureSet::kEdge35 ? "edge35" : "bailando438";
   full_card["window"] = navigator.data.window;
-  full_card["dbn"] = {{"steps", navigator.steps}, {"config", train::config_json(navigator.model->config())}};
+  full_card["dbn"] = {{"steps", navigator.steps}, {"config", model::config_json(navigator.model->config())}};
   full_card["motion"] = {{"steps", denoiser.steps},
-                         {"config", train::config_json(denoiser.model->config())}};
+                         {"config", model::config_json(denoiser.model->config())}};
   const nlohmann::json description = {
       {"format", kModelFormat}, {"version", kModelVersion}, {"id", id}, {"card", full_card}};
   write_file_atomically((fs::path(out_dir) / "model.json").string(),

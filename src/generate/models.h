@@ -12,8 +12,8 @@
 
 #include <string>
 
-#include "train/dbn_trainer.h"
-#include "train/motion_trainer.h"
+#include "model/dbn/checkpoint.h"
+#include "model/tcdiff/checkpoint.h"
 
 namespace troupe::generate {
 
@@ -22,8 +22,8 @@ constexpr int kModelVersion = 1;
 
 struct Models {
   std::string id;
-  train::TrainedDbn dbn;
-  train::TrainedMotion motion;
+  dbn::TrainedDbn dbn;
+  tcdiff::TrainedMotion motion;
   int64_t min_dancers() const;
   int64_t max_dancers() const;
   // The dancer count the denoiser runs on for `dancers` real ones: a paper-fusion denoiser's
@@ -37,11 +37,11 @@ struct Models {
 // networks trained on different features or windows.
 Models load_models(const std::string& dir);
 
-// Writes a model directory from the checkpoints of a `troupe train dbn` and a `troupe train
-// motion` run. model.json's card holds `card` plus what the runs record: feature set, window,
-// each network's config and steps.
-void pack_models(const std::string& dbn_run_checkpoint, const std::string& motion_run_checkpoint,
-                 const std::string& out_dir, const std::string& id, const nlohmann::json& card);
+// Writes a model directory from a trained DBN and denoiser (`troupe model pack` reads them from
+// the checkpoints of a `troupe train dbn` and a `troupe train motion` run). model.json's card
+// holds `card` plus what the networks record: feature set, window, each one's config and steps.
+void pack_models(const dbn::TrainedDbn& dbn, const tcdiff::TrainedMotion& motion, const std::string& out_dir,
+                 const std::string& id, const nlohmann::json& card);
 
 // The bundled model shipped in the repository (models/ beside the binary's source tree), or
 // the directory in $TROUPE_MODEL when set.

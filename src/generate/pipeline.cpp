@@ -154,7 +154,7 @@ torch::Tensor sample_motion(const audio::Audio& song, const std::string& source,
     const diffusion::Inpainting known = k == 0 ? first_window_known(models, options, conditions.dancers)
                                                : diffusion::Inpainting{motion.narrow(2, start, generated_until - start), {}};
     auto sample = diffusion.sample(music_features_at(song, start, features, source).to(options.device),
-                                   trajectory.narrow(2, start, window), diffusion::DdimOptions{options.sampling_steps, 1.0},
+                                   trajectory.narrow(2, start, window), options.ddim(),
                                    options.guidance_weight, known, present);
     if (known.mask.defined()) sample = torch::where(known.mask, known.values, sample);  // the last x0 is the model's
     write_window(motion, sample, start, generated_until - start);

@@ -23,6 +23,7 @@
 
 #include "audio/decode.h"
 #include "control/plan.h"
+#include "diffusion/ddim.h"
 #include "diffusion/precision.h"
 #include "generate/models.h"
 #include "generate/start_pose.h"
@@ -39,6 +40,9 @@ struct GenerateOptions {
   // beat alignment and PFC within 4 %, docs/generate.md) in 40 % of the time.
   int64_t sampling_steps = 20;
   double guidance_weight = 2.0;
+  // DDIM's stochasticity: 1, the official sampler's, adds DDPM's posterior noise at each step.
+  double eta = 1.0;
+  diffusion::DdimOptions ddim() const { return {sampling_steps, eta}; }
   // The denoiser's number format while sampling (diffusion/precision.h): bf16 is faster on CPUs
   // with AVX-512 BF16, its samples close to fp32's (docs/tcdiff_bf16.md).
   diffusion::Precision precision = diffusion::Precision::kFp32;

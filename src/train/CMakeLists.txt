@@ -1,6 +1,6 @@
 # Training machinery shared by the DBN and the denoiser: optimizers, the weight EMA and the
 # checkpoint plumbing (format stamps, config visitors, checked weight loading).
-add_library(troupe_train STATIC adan.cpp ema.cpp checkpoint.cpp)
+add_library(troupe_train STATIC adan.cpp ema.cpp)
 target_link_libraries(troupe_train PUBLIC troupe_core)
 troupe_use_torch(troupe_train)
 troupe_warnings(troupe_train)

@@ -104,7 +104,7 @@ void add_roll_out_metrics(dbn::DanceBeatNavigator& model, const motion::Normaliz
 DbnTrainer::DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options)
     : cache_(fitting_cache(cache, config)),
       options_(options),
-      data_(TrainingData::of(cache)),
+      data_(training_data_of(cache)),
       split_(training_split(cache)),
       sampler_(cache, split_, trainable_counts(cache, split_, config.max_dancers)),
       validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
@@ -188,8 +188,8 @@ void DbnTrainer::save(torch::serialize::OutputArchive& archive) const {
 
 void DbnTrainer::load(torch::serialize::InputArchive& archive) {
   const auto stored = dbn::load_dbn(archive);
-  require_same_config(stored->config(), model_->config(), "DBN");
-  data_.require_same(TrainingData::load(archive));
+  model::require_same_config(stored->config(), model_->config(), "DBN");
+  data_.require_same(model::TrainingData::load(archive));
   copy_weights(*stored, *model_);
   torch::serialize::InputArchive optimizer;
   archive.read("optimizer", optimizer);
@@ -198,7 +198,7 @@ void DbnTrainer::load(torch::serialize::InputArchive& archive) {
 
 nlohmann::json DbnTrainer::describe() const {
   return {{"model", "dbn"},
-          {"config", config_json(model_->config())},
+          {"config", model::config_json(model_->config())},
           {"data", cache_json(cache_)},
           {"split", split_},
           {"dancer_counts", sampler_.counts()},
@@ -212,11 +212,11 @@ nlohmann::json DbnTrainer::describe() const {
             {"input_noise", options_.input_noise}}}};
 }
 
-TrainedDbn load_trained_dbn(const std::string& checkpoint_path) {
-  return load_checkpoint(checkpoint_path, kDbnRunFormat, [](torch::serialize::InputArchive& archive) {
+dbn::TrainedDbn load_trained_dbn(const std::string& checkpoint_path) {
+  return model::load_checkpoint(checkpoint_path, kDbnRunFormat, [](torch::serialize::InputArchive& archive) {
     auto model = dbn::load_dbn(archive);
     model->eval();
-    return TrainedDbn{model, TrainingData::load(archive), read_int(archive, "run.step")};
+    return dbn::TrainedDbn{model, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
   });
 }
 

@@ -17,13 +17,14 @@
 // batch's dancer mask, and validation rolls out each window's real dancers alone.
 #include <string>
 
+#include "model/dbn/checkpoint.h"
 #include "model/dbn/navigator.h"
 #include "train/loop.h"
 
 namespace troupe::train {
 
 constexpr int64_t kDbnRunVersion = 1;
-inline const CheckpointFormat kDbnRunFormat{"troupe-train-dbn", kDbnRunVersion};
+inline const model::CheckpointFormat kDbnRunFormat{"troupe-train-dbn", kDbnRunVersion};
 
 struct DbnTrainOptions {
   int64_t batch = 64;
@@ -48,7 +49,7 @@ class DbnTrainer : public Trainee {
   // longer than the cache's windows.
   DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options);
 
-  CheckpointFormat checkpoint_format() const override { return kDbnRunFormat; }
+  model::CheckpointFormat checkpoint_format() const override { return kDbnRunFormat; }
   std::vector<torch::Tensor> parameters() const override { return model_->parameters(); }
   LossTerms train_step(const StepContext& context) override;
   double learning_rate(int64_t step) const override;
@@ -70,7 +71,7 @@ class DbnTrainer : public Trainee {
 
   const data::DatasetCache& cache_;
   DbnTrainOptions options_;
-  TrainingData data_;
+  model::TrainingData data_;
   std::string split_;
   WindowSampler sampler_;
   std::vector<std::vector<int64_t>> validation_;
@@ -78,12 +79,7 @@ class DbnTrainer : public Trainee {
   torch::optim::AdamW optimizer_;
 };
 
-// What generation needs from a DBN run's checkpoint.
-struct TrainedDbn {
-  dbn::DanceBeatNavigator model;
-  TrainingData data;
-  int64_t steps = 0;
-};
-TrainedDbn load_trained_dbn(const std::string& checkpoint_path);  // errors name the path
+// A DBN run's checkpoint as generation needs it (errors name the path).
+dbn::TrainedDbn load_trained_dbn(const std::string& checkpoint_path);  
 
 }  // namespace troupe::train

@@ -44,9 +44,9 @@ struct RunState {
 };
 
 void save_run(const Trainee& trainee, const std::string& path, const RunState& state) {
-  save_checkpoint(path, trainee.checkpoint_format(), [&](torch::serialize::OutputArchive& archive) {
-    write_int(archive, "run.step", state.step);
-    write_int(archive, "run.seed", static_cast<int64_t>(state.seed));
+  model::save_checkpoint(path, trainee.checkpoint_format(), [&](torch::serialize::OutputArchive& archive) {
+    model::write_int(archive, "run.step", state.step);
+    model::write_int(archive, "run.seed", static_cast<int64_t>(state.seed));
     archive.write("run.seconds", torch::tensor(state.seconds, torch::kFloat64));
     trainee.save(archive);
   });
@@ -54,10 +54,10 @@ void save_run(const Trainee& trainee, const std::string& path, const RunState& s
 
 RunState resume_run(Trainee& trainee, const std::string& path) {
   if (!fs::exists(path)) fail_file(path, "--resume: there is no checkpoint to resume (start without --resume)");
-  return load_checkpoint(path, trainee.checkpoint_format(), [&](torch::serialize::InputArchive& archive) {
+  return model::load_checkpoint(path, trainee.checkpoint_format(), [&](torch::serialize::InputArchive& archive) {
     RunState state;
-    state.step = read_int(archive, "run.step");
-    state.seed = static_cast<uint64_t>(read_int(archive, "run.seed"));
+    state.step = model::read_int(archive, "run.step");
+    state.seed = static_cast<uint64_t>(model::read_int(archive, "run.seed"));
     torch::Tensor seconds;
     archive.read("run.seconds", seconds);
     state.seconds = seconds.item<double>();
@@ -197,40 +197,9 @@ LoopResult run_training(Trainee& trainee, const LoopOptions& options) {
   return result;
 }
 
-TrainingData TrainingData::of(const data::DatasetCache& cache) {
+model::TrainingData training_data_of(const data::DatasetCache& cache) {
   const auto& m = cache.manifest();
   return {cache.normalizer(), m.options.features, m.options.window, m.options.pad_to, m.fingerprint};
-}
-
-void TrainingData::save(torch::serialize::OutputArchive& archive) const {
-  normalizer.save(archive, "data.normalizer");
-  write_int(archive, "data.features", static_cast<int64_t>(features));
-  write_int(archive, "data.window", window);
-  write_int(archive, "data.pad_to", pad_to);
-  write_string(archive, "data.fingerprint", fingerprint);
-}
-
-TrainingData TrainingData::load(torch::serialize::InputArchive& archive) {
-  TrainingData d;
-  d.normalizer = motion::Normalizer::load(archive, "data.normalizer");
-  const int64_t features = read_int(archive, "data.features");
-  if (features != static_cast<int64_t>(audio::FeatureSet::kEdge35) &&
-      features != static_cast<int64_t>(audio::FeatureSet::kBailando438))
-    throw Error("unknown music feature set " + std::to_string(features));
-  d.features = static_cast<audio::FeatureSet>(features);
-  d.window = read_int(archive, "data.window");
-  c10::IValue pad_to;  // absent from checkpoints made before padding existed
-  if (archive.try_read("data.pad_to", pad_to)) {
-    if (!pad_to.isInt()) throw Error("'data.pad_to' is not an integer");
-    d.pad_to = pad_to.toInt();
-  }
-  d.fingerprint = read_string(archive, "data.fingerprint");
-  return d;
-}
-
-void TrainingData::require_same(const TrainingData& other) const {
-  if (other.fingerprint != fingerprint)
-    throw Error("the checkpoint was trained on another dataset cache (other data or preparation options)");
 }
 
 WindowSampler::WindowSampler(const data::DatasetCache& cache, const std::string& split,

@@ -30,7 +30,8 @@
 #include "data/cache.h"
 #include "model/common/batch_shard.h"
 #include "motion/normalizer.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
+#include "model/common/training_data.h"
 #include "train/distributed.h"
 
 namespace troupe::train {
@@ -56,7 +57,7 @@ struct StepContext {
 class Trainee {
  public:
   virtual ~Trainee() = default;
-  virtual CheckpointFormat checkpoint_format() const = 0;
+  virtual model::CheckpointFormat checkpoint_format() const = 0;
   // The parameters the optimizer trains (their gradients are averaged over the processes).
   virtual std::vector<torch::Tensor> parameters() const = 0;
   // One optimizer step: draws the global batch from context.rng, trains on context.shard of it
@@ -102,22 +103,8 @@ std::string checkpoint_path(const std::string& out_dir);  // OUT/checkpoint.pt
 // checkpoint) throw troupe::Error naming the path.
 LoopResult run_training(Trainee& trainee, const LoopOptions& options);
 
-// The data side of a run, kept in its checkpoint so that generation needs only the checkpoint.
-struct TrainingData {
-  motion::Normalizer normalizer;  // 151-d, fitted on the training split
-  audio::FeatureSet features = audio::FeatureSet::kEdge35;
-  int64_t window = 0;       // cache window L, frames
-  // The cache's pad_to (0: none): a model trained padded to C has learned to ignore padding
-  // dancers, so generation may pad fewer dancers up to C. Older checkpoints read as 0.
-  int64_t pad_to = 0;
-  std::string fingerprint;  // the cache's, to refuse resuming on other data
-
-  static TrainingData of(const data::DatasetCache& cache);
-  void save(torch::serialize::OutputArchive& archive) const;
-  static TrainingData load(torch::serialize::InputArchive& archive);
-  // Throws Error unless `other` (a checkpoint's) is the same data.
-  void require_same(const TrainingData& other) const;
-};
+// The description of the data a run trains on, from its cache (kept in its checkpoint).
+model::TrainingData training_data_of(const data::DatasetCache& cache);
 
 // Training windows of a split, one dancer count per batch: a count is drawn with probability
 // proportional to its number of windows, then `batch` windows of that count with replacement.
@@ -148,13 +135,7 @@ std::vector<int64_t> trainable_counts(const data::DatasetCache& cache, const std
 std::vector<std::vector<int64_t>> validation_batches(const data::DatasetCache& cache, const std::vector<int64_t>& counts,
                                                      int64_t max_windows, int64_t batch);
 
-// config.json pieces: every config field by name, and the cache's options and source.
-template <class Config>
-nlohmann::json config_json(const Config& config) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [name, value] : config_values(config)) j[name] = value;
-  return j;
-}
+// config.json's description of the cache: its options and source.
 nlohmann::json cache_json(const data::DatasetCache& cache);
 
 // A module holder moved to `device` (for member initializers, before an optimizer takes its
@@ -173,14 +154,6 @@ inline torch::Tensor on_device(const torch::Tensor& tensor, const torch::Device&
 // Copies parameters and buffers between two modules of the same architecture (a loaded
 // checkpoint into the live model, whose tensors the optimizer holds).
 void copy_weights(const torch::nn::Module& from, torch::nn::Module& to);
-
-// Throws Error naming the first differing field when a checkpoint's config is not `current`.
-template <class Config>
-void require_same_config(const Config& stored, const Config& current, const std::string& what) {
-  const std::string difference = config_difference(config_values(stored), config_values(current));
-  if (!difference.empty())
-    throw Error("the checkpoint was trained with another " + what + " config (" + difference + " now)");
-}
 
 // Scales the gradients of `parameters` to a total norm of at most max_norm (0: off).
 void clip_gradients(const std::vector<torch::Tensor>& parameters, double max_norm);

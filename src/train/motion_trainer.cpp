@@ -59,7 +59,7 @@ MotionTrainer::MotionTrainer(const data::DatasetCache& cache, const tcdiff::Tcdi
                              const MotionTrainOptions& options)
     : cache_(cache),
       options_(options),
-      data_(TrainingData::of(cache)),
+      data_(training_data_of(cache)),
       split_(training_split(cache)),
       model_(on_device(tcdiff::Denoiser(fitted_config(config, cache)), options.device)),
       diffusion_(model_, data_.normalizer),
@@ -89,9 +89,9 @@ void MotionTrainer::use_normalizer(const motion::Normalizer& normalizer) {
   diffusion_ = diffusion::TrajectoryDiffusion(model_, normalizer);
 }
 
-void MotionTrainer::start_from(const TrainedMotion& weights) {
-  require_same_config(weights.model->config(), model_->config(), "motion");
-  const TrainingData& d = weights.data;
+void MotionTrainer::start_from(const tcdiff::TrainedMotion& weights) {
+  model::require_same_config(weights.model->config(), model_->config(), "motion");
+  const model::TrainingData& d = weights.data;
   if (d.features != data_.features || d.window != data_.window || d.pad_to != data_.pad_to)
     throw Error("the initial weights were trained on windows of other music features, length or padding than this "
                 "dataset cache's: prepare the cache with the options they were trained with");
@@ -143,8 +143,8 @@ void MotionTrainer::save(torch::serialize::OutputArchive& archive) const {
 
 void MotionTrainer::load(torch::serialize::InputArchive& archive) {
   const auto stored = tcdiff::load_denoiser(archive);
-  require_same_config(stored->config(), model_->config(), "motion");
-  const TrainingData stored_data = TrainingData::load(archive);
+  model::require_same_config(stored->config(), model_->config(), "motion");
+  const model::TrainingData stored_data = model::TrainingData::load(archive);
   data_.require_same(stored_data);
   use_normalizer(stored_data.normalizer);  // a fine-tuning run's normalizer is its initial weights'
   copy_weights(*stored, *model_);
@@ -155,7 +155,7 @@ void MotionTrainer::load(torch::serialize::InputArchive& archive) {
 nlohmann::json MotionTrainer::describe() const {
   return {{"model", "motion"},
           {"fusion", tcdiff::fusion_mode_name(model_->config().fusion)},
-          {"config", config_json(model_->config())},
+          {"config", model::config_json(model_->config())},
           {"data", cache_json(cache_)},
           {"split", split_},
           {"dancer_counts", sampler_.counts()},
@@ -169,14 +169,14 @@ nlohmann::json MotionTrainer::describe() const {
             {"init", options_.init}}}};
 }
 
-TrainedMotion load_trained_motion(const std::string& checkpoint_path) {
-  return load_checkpoint(checkpoint_path, kMotionRunFormat, [](torch::serialize::InputArchive& archive) {
+tcdiff::TrainedMotion load_trained_motion(const std::string& checkpoint_path) {
+  return model::load_checkpoint(checkpoint_path, kMotionRunFormat, [](torch::serialize::InputArchive& archive) {
     auto model = tcdiff::load_denoiser(archive);
     Ema averaged(*model, 0.0);
     averaged.load(archive);
     averaged.copy_to(*model);
     model->eval();
-    return TrainedMotion{model, TrainingData::load(archive), read_int(archive, "run.step")};
+    return tcdiff::TrainedMotion{model, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
   });
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "diffusion/trajectory_diffusion.h"
+#include "model/tcdiff/checkpoint.h"
 #include "model/tcdiff/denoiser.h"
 #include "train/adan.h"
 #include "train/ema.h"
@@ -20,7 +21,7 @@
 namespace troupe::train {
 
 constexpr int64_t kMotionRunVersion = 1;
-inline const CheckpointFormat kMotionRunFormat{"troupe-train-motion", kMotionRunVersion};
+inline const model::CheckpointFormat kMotionRunFormat{"troupe-train-motion", kMotionRunVersion};
 
 struct MotionTrainOptions {
   int64_t batch = 16;
@@ -44,13 +45,6 @@ struct MotionTrainOptions {
 // (lr 4e-4, Adan's own default) and "tiny" (lr 1e-3) use beta 0.999.
 MotionTrainOptions motion_train_defaults(const std::string& preset);
 
-// What generation needs from a motion run's checkpoint: the EMA-averaged denoiser.
-struct TrainedMotion {
-  tcdiff::Denoiser model;
-  TrainingData data;
-  int64_t steps = 0;
-};
-
 class MotionTrainer : public Trainee {
  public:
   // The config's window is set to the cache's (the denoiser runs on any length). Throws Error
@@ -58,7 +52,7 @@ class MotionTrainer : public Trainee {
   // (paper fusion: exactly config.dancers).
   MotionTrainer(const data::DatasetCache& cache, const tcdiff::TcdiffConfig& config, const MotionTrainOptions& options);
 
-  CheckpointFormat checkpoint_format() const override { return kMotionRunFormat; }
+  model::CheckpointFormat checkpoint_format() const override { return kMotionRunFormat; }
   std::vector<torch::Tensor> parameters() const override { return model_->parameters(); }
   LossTerms train_step(const StepContext& context) override;
   double learning_rate(int64_t step) const override;
@@ -71,7 +65,7 @@ class MotionTrainer : public Trainee {
   // Fine-tuning: starts both the live weights and their EMA from `weights` (same config; the
   // cache must have the normalizer and features they were trained with). A resumed run's
   // checkpoint replaces them.
-  void start_from(const TrainedMotion& weights);
+  void start_from(const tcdiff::TrainedMotion& weights);
   // The EMA weights in a model of the same config (what generation samples with).
   tcdiff::Denoiser averaged_model() const;
 
@@ -82,7 +76,7 @@ class MotionTrainer : public Trainee {
 
   const data::DatasetCache& cache_;
   MotionTrainOptions options_;
-  TrainingData data_;
+  model::TrainingData data_;
   std::string split_;
   tcdiff::Denoiser model_;
   diffusion::TrajectoryDiffusion diffusion_;
@@ -92,6 +86,7 @@ class MotionTrainer : public Trainee {
   Ema ema_;
 };
 
-TrainedMotion load_trained_motion(const std::string& checkpoint_path);  // errors name the path
+// A motion run's checkpoint as generation needs it, its EMA weights (errors name the path).
+tcdiff::TrainedMotion load_trained_motion(const std::string& checkpoint_path);
 
 }  // namespace troupe::train

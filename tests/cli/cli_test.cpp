@@ -353,9 +353,10 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream ablated_file(in("ablated/config.json"));
   const auto ablated = nlohmann::json::parse(ablated_file)["trainer"]["config"];
-  EXPECT_EQ(ablated["use_footwork_adaptor"].get<double>(), 0) << ablated.dump();  // config.json writes flags as 0/1
-  EXPECT_EQ(ablated["use_fusion_projection"].get<double>(), 1);
-  EXPECT_EQ(ablated["one_stage_baseline"].get<double>(), 0);
+  EXPECT_EQ(ablated["use_footwork_adaptor"], false) << ablated.dump();  // flags as booleans, sizes as integers
+  EXPECT_EQ(ablated["use_fusion_projection"], true);
+  EXPECT_EQ(ablated["one_stage_baseline"], false);
+  EXPECT_TRUE(ablated["layers"].is_number_integer());
 
   const auto song = in("synth/musics/") + std::filesystem::directory_iterator(in("synth/musics"))->path().filename().string();
   r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --no-blend --model " + in("model") +

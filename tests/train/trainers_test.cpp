@@ -198,7 +198,7 @@ TEST(MotionTrainer, FineTuningStartsFromTheGivenWeightsAndKeepsTheirNormalizer) 
   torch::manual_seed(1);
   MotionTrainer pretrained(cache, config, options);
   run_training(pretrained, loop_in(first.str(), 2));
-  TrainedMotion weights = load_trained_motion(checkpoint_path(first.str()));
+  tcdiff::TrainedMotion weights = load_trained_motion(checkpoint_path(first.str()));
   weights.data.normalizer = clip.normalizer();  // as if trained on other data
 
   torch::manual_seed(2);  // other initial weights, replaced by start_from
@@ -219,7 +219,7 @@ TEST(MotionTrainer, FineTuningStartsFromTheGivenWeightsAndKeepsTheirNormalizer) 
   run_training(resumed, loop);
   EXPECT_TRUE(torch::equal(load_trained_motion(checkpoint_path(out.str())).data.normalizer.normalize(frames), clip_normalized));
 
-  TrainedMotion padded = weights;
+  tcdiff::TrainedMotion padded = weights;
   padded.data.pad_to = 3;
   expect_contains(error_of([&] { tuned.start_from(padded); }), "other music features, length or padding");
   MotionTrainer paper(cache, tiny_motion(tcdiff::FusionMode::kPaper), options);
@@ -265,7 +265,7 @@ TEST(RunCheckpoint, HoldsModelNormalizerAndDataForGeneration) {
   const LoopResult result = run_training(trainer, loop);
   EXPECT_FALSE(result.last_validation.empty()) << "the mixed cache has a val split";
 
-  const TrainedMotion trained = load_trained_motion(checkpoint_path(out.str()));
+  const tcdiff::TrainedMotion trained = load_trained_motion(checkpoint_path(out.str()));
   EXPECT_EQ(trained.steps, 2);
   EXPECT_EQ(trained.model->config().fusion, tcdiff::FusionMode::kCountAgnostic);
   EXPECT_EQ(trained.model->config().window, 30) << "the cache's window";
@@ -289,8 +289,8 @@ TEST(RunCheckpoint, HoldsModelNormalizerAndDataForGeneration) {
   for (const auto& [name, value] : dbn_result.last_validation) names.push_back(name);
   EXPECT_EQ(names, (std::vector<std::string>{"loss", "ade_m", "fde_m", "still_ade_m", "still_fde_m", "min_distance_m",
                                              "close_fraction"}));
-  const TrainedDbn trained_dbn = load_trained_dbn(checkpoint_path(dbn_out.str()));
-  EXPECT_EQ(config_difference(config_values(trained_dbn.model->config()), config_values(tiny_dbn())), "");
+  const dbn::TrainedDbn trained_dbn = load_trained_dbn(checkpoint_path(dbn_out.str()));
+  EXPECT_EQ(model::config_difference(model::config_values(trained_dbn.model->config()), model::config_values(tiny_dbn())), "");
   expect_same_weights(*trained_dbn.model, *dbn_trainer.model());
 }
 

@@ -11,6 +11,8 @@
 #include "core/error.h"
 #include "core/input.h"
 #include "generate/models.h"
+#include "train/dbn_trainer.h"
+#include "train/motion_trainer.h"
 #include "model/tcdiff/denoiser.h"
 #include "model/tcdiff/flops.h"
 
@@ -87,7 +89,8 @@ void add_pack(CLI::App& model) {
         fail_file(opt->card, "not JSON: " + clip(e.what()));
       }
     }
-    generate::pack_models(opt->dbn, opt->motion, opt->out, opt->id, card);
+    generate::pack_models(train::load_trained_dbn(opt->dbn), train::load_trained_motion(opt->motion), opt->out, opt->id,
+                          card);
     std::cout << opt->out << ": model " << opt->id << "\n";
   });
 }

@@ -164,7 +164,7 @@ int64_t most_common_count(const data::DatasetCache& cache) {
 }
 
 // --init: a model directory's denoiser or a motion run's EMA weights.
-train::TrainedMotion initial_motion_weights(const std::string& path) {
+tcdiff::TrainedMotion initial_motion_weights(const std::string& path) {
   if (std::filesystem::is_directory(path)) return generate::load_models(path).motion;
   return train::load_trained_motion(path);
 }

@@ -1,7 +1,7 @@
 # The Dance-Beat Navigator (TCDiff §3.2): music -> every dancer's floor trajectory.
 add_library(troupe_dbn STATIC config.cpp navigator.cpp causal_attention.cpp temporal_lstm.cpp losses.cpp generate.cpp
   floor_limits.cpp checkpoint.cpp causal_attention_kernel.cpp lstm_kernel.cpp)
-target_link_libraries(troupe_dbn PUBLIC troupe_model_common troupe_motion troupe_train)
+target_link_libraries(troupe_dbn PUBLIC troupe_model_common troupe_motion)
 troupe_use_torch(troupe_dbn)
 troupe_warnings(troupe_dbn)
 # The kernels are torch-free; -fno-trapping-math lets GCC turn their clamps into vector min/max

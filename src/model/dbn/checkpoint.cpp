@@ -11,16 +11,16 @@ const std::string kWeights = "dbn.weights";
 }  // namespace
 
 void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model) {
-  train::write_config(archive, kConfigPrefix, model->config());
-  train::write_weights(archive, kWeights, *model);
+  model::write_config(archive, kConfigPrefix, model->config());
+  model::write_weights(archive, kWeights, *model);
 }
 
 DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive) {
   try {
-    const auto config = train::read_config<DbnConfig>(archive, kConfigPrefix);
+    const auto config = model::read_config<DbnConfig>(archive, kConfigPrefix);
     config.validate();
     DanceBeatNavigator model(config);
-    train::read_weights(archive, kWeights, *model, "DBN checkpoint");
+    model::read_weights(archive, kWeights, *model, "DBN checkpoint");
     return model;
   } catch (const c10::Error& e) {
     throw Error(std::string("DBN checkpoint: ") + e.what_without_backtrace());
@@ -28,11 +28,11 @@ DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive) {
 }
 
 void save_dbn(const std::string& path, const DanceBeatNavigator& model) {
-  train::save_checkpoint(path, kDbnCheckpointFormat, [&](auto& archive) { save_dbn(archive, model); });
+  model::save_checkpoint(path, kDbnCheckpointFormat, [&](auto& archive) { save_dbn(archive, model); });
 }
 
 DanceBeatNavigator load_dbn(const std::string& path) {
-  return train::load_checkpoint(path, kDbnCheckpointFormat, [](auto& archive) { return load_dbn(archive); });
+  return model::load_checkpoint(path, kDbnCheckpointFormat, [](auto& archive) { return load_dbn(archive); });
 }
 
 }  // namespace troupe::dbn

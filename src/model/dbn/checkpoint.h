@@ -1,6 +1,6 @@
 #pragma once
 // Saving and loading a DBN as config + weights through torch::serialize archives (the plumbing
-// is train/checkpoint.h). The archive functions let a trainer put the model next to its
+// is model/common/checkpoint.h). The archive functions let a trainer put the model next to its
 // optimizer state and normalizer in one checkpoint; the path functions write atomically and
 // stamp the file's format.
 #include <torch/torch.h>
@@ -8,12 +8,21 @@
 #include <string>
 
 #include "model/dbn/navigator.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
+#include "model/common/training_data.h"
 
 namespace troupe::dbn {
 
+// A trained DBN with the description of the data it was trained on: what generation, packing and
+// fine-tuning take from a run's checkpoint or a model directory.
+struct TrainedDbn {
+  DanceBeatNavigator model;
+  troupe::model::TrainingData data;
+  int64_t steps = 0;
+};
+
 constexpr int64_t kDbnCheckpointVersion = 1;
-inline const train::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnCheckpointVersion};
+inline const model::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnCheckpointVersion};
 
 // Calls visit(name, field) for every DbnConfig field (saving, loading, config.json).
 template <class Config, class Visit>

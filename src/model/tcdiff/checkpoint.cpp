@@ -30,16 +30,16 @@ FusionMode parse_fusion_mode(const std::string& name) {
 }
 
 void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key) {
-  train::write_config(archive, key + ".config.", model->config());
-  train::write_weights(archive, key + ".weights", *model);
+  model::write_config(archive, key + ".config.", model->config());
+  model::write_weights(archive, key + ".weights", *model);
 }
 
 Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key) {
   try {
-    const auto config = train::read_config<TcdiffConfig>(archive, key + ".config.");
+    const auto config = model::read_config<TcdiffConfig>(archive, key + ".config.");
     check_stored_config(config);
     Denoiser model(config);
-    train::read_weights(archive, key + ".weights", *model, "denoiser checkpoint");
+    model::read_weights(archive, key + ".weights", *model, "denoiser checkpoint");
     return model;
   } catch (const c10::Error& e) {
     throw Error(std::string("denoiser checkpoint: ") + e.what_without_backtrace());
@@ -47,11 +47,11 @@ Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::strin
 }
 
 void save_denoiser(const std::string& path, const Denoiser& model) {
-  train::save_checkpoint(path, kDenoiserCheckpointFormat, [&](auto& archive) { save_denoiser(archive, model); });
+  model::save_checkpoint(path, kDenoiserCheckpointFormat, [&](auto& archive) { save_denoiser(archive, model); });
 }
 
 Denoiser load_denoiser(const std::string& path) {
-  return train::load_checkpoint(path, kDenoiserCheckpointFormat, [](auto& archive) { return load_denoiser(archive); });
+  return model::load_checkpoint(path, kDenoiserCheckpointFormat, [](auto& archive) { return load_denoiser(archive); });
 }
 
 }  // namespace troupe::tcdiff

@@ -1,6 +1,6 @@
 #pragma once
 // Saving and loading the denoiser as config (fusion mode included) + weights, through the
-// shared plumbing of train/checkpoint.h. The archive functions let a trainer store the model
+// shared plumbing of model/common/checkpoint.h. The archive functions let a trainer store the model
 // (and its EMA twin) inside a run checkpoint; the path functions write atomically and stamp
 // the file's format.
 #include <torch/torch.h>
@@ -8,12 +8,21 @@
 #include <string>
 
 #include "model/tcdiff/denoiser.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
+#include "model/common/training_data.h"
 
 namespace troupe::tcdiff {
 
+// A trained denoiser with the description of the data it was trained on: what generation, packing and
+// fine-tuning take from a run's checkpoint or a model directory.
+struct TrainedMotion {
+  Denoiser model;  // the EMA weights of its run
+  troupe::model::TrainingData data;
+  int64_t steps = 0;
+};
+
 constexpr int64_t kDenoiserCheckpointVersion = 1;
-inline const train::CheckpointFormat kDenoiserCheckpointFormat{"troupe-denoiser", kDenoiserCheckpointVersion};
+inline const model::CheckpointFormat kDenoiserCheckpointFormat{"troupe-denoiser", kDenoiserCheckpointVersion};
 
 // Calls visit(name, field) for every TcdiffConfig field (saving, loading, config.json).
 template <class Config, class Visit>
@@ -38,9 +47,6 @@ void visit_config_fields(Config& c, Visit&& visit) {
   visit("context_dim", c.context_dim);
   visit("diffusion_steps", c.diffusion_steps);
   visit("music_drop_prob", c.music_drop_prob);
-  visit("guidance_weight", c.guidance_weight);
-  visit("sampling_steps", c.sampling_steps);
-  visit("eta", c.eta);
   visit("one_stage_baseline", c.one_stage_baseline);
   visit("weight_simple", c.weight_simple);
   visit("weight_velocity", c.weight_velocity);

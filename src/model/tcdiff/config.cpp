@@ -28,7 +28,6 @@ TcdiffConfig tcdiff_preset(const std::string& name) {
     c.csl_dim = 16;
     c.context_dim = 32;
     c.diffusion_steps = 100;
-    c.sampling_steps = 10;
     return c;
   }
   throw Error("unknown model config '" + name + "' (choose tiny, small or paper)");

@@ -42,10 +42,7 @@ struct TcdiffConfig {
 
   // Diffusion.
   int64_t diffusion_steps = 1000;  // T, cosine schedule, x0 prediction
-  double music_drop_prob = 0.25;   // classifier-free guidance training
-  double guidance_weight = 2.0;
-  int64_t sampling_steps = 50;  // DDIM
-  double eta = 1.0;             // DDIM stochasticity (the official sampler uses 1)
+  double music_drop_prob = 0.25;   // classifier-free guidance training (sampling: generate::GenerateOptions)
   bool one_stage_baseline = false;  // EDGE-style: the trajectory is noised and denoised too
 
   // Loss weights (EDGE's, which the official code uses).

@@ -1,7 +1,7 @@
 // Checkpoint plumbing: format stamps and versions, config round trips (both networks), checked
 // weight loading and errors that name the file.
 #include "common/error_of.h"
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include "model/dbn/checkpoint.h"
 #include "model/tcdiff/checkpoint.h"
 
-namespace troupe::train {
+namespace troupe::model {
 namespace {
 
 namespace fs = std::filesystem;
@@ -34,14 +34,14 @@ tcdiff::TcdiffConfig tiny_count_agnostic() {
   auto config = tcdiff::tcdiff_preset("tiny");
   config.fusion = tcdiff::FusionMode::kCountAgnostic;
   config.use_footwork_adaptor = false;
-  config.guidance_weight = 3.5;
+  config.music_drop_prob = 0.35;
   return config;
 }
 
 TEST(CheckpointFormat, NewerAndOlderVersionsAndOtherFormatsAreRefusedNamingTheFile) {
   const auto path = temp_path("versions.pt");
-  const auto save_with = [&](const CheckpointFormat& format) {
-    save_checkpoint(path, format, [](auto& archive) { dbn::save_dbn(archive, dbn::DanceBeatNavigator(dbn::DbnConfig::tiny())); });
+  const auto save_with = [&](const model::CheckpointFormat& format) {
+    model::save_checkpoint(path, format, [](auto& archive) { dbn::save_dbn(archive, dbn::DanceBeatNavigator(dbn::DbnConfig::tiny())); });
   };
   save_with({"troupe-dbn", dbn::kDbnCheckpointVersion + 1});
   auto message = error_of([&] { dbn::load_dbn(path); });
@@ -88,7 +88,7 @@ TEST(DenoiserCheckpoint, RoundTripRestoresConfigFusionModeAndWeights) {
   const auto path = temp_path("denoiser.pt");
   tcdiff::save_denoiser(path, model);
   const auto loaded = tcdiff::load_denoiser(path);
-  EXPECT_EQ(config_difference(config_values(loaded->config()), config_values(config)), "");
+  EXPECT_EQ(model::config_difference(model::config_values(loaded->config()), model::config_values(config)), "");
   EXPECT_EQ(loaded->config().fusion, tcdiff::FusionMode::kCountAgnostic);
   EXPECT_FALSE(loaded->config().use_footwork_adaptor);
   expect_same_weights(*loaded, *model);
@@ -101,8 +101,8 @@ TEST(DenoiserCheckpoint, WeightsOfAnotherShapeAreRefused) {
   narrower.latent_dim = 16;
   narrower.context_dim = 16;
   torch::serialize::OutputArchive out;
-  write_config(out, "denoiser.config.", stored);
-  write_weights(out, "denoiser.weights", *tcdiff::Denoiser(narrower));
+  model::write_config(out, "denoiser.config.", stored);
+  model::write_weights(out, "denoiser.weights", *tcdiff::Denoiser(narrower));
   std::stringstream bytes;
   out.save_to(bytes);
   torch::serialize::InputArchive in;
@@ -118,5 +118,19 @@ TEST(ConfigValues, NameTheFirstDifferingField) {
   EXPECT_EQ(config_difference(config_values(a), config_values(b)), "hidden: 16 vs 32");
 }
 
+// config.json and model.json keep each field's type: integers stay integers, enums are their
+// integer value, flags booleans, rates numbers.
+TEST(ConfigJson, WritesEachFieldAsItsOwnType) {
+  auto config = tcdiff::tcdiff_preset("small");
+  config.fusion = tcdiff::FusionMode::kCountAgnostic;
+  const auto j = config_json(config);
+  EXPECT_TRUE(j.at("layers").is_number_integer());
+  EXPECT_EQ(j.at("layers"), config.layers);
+  EXPECT_EQ(j.at("fusion"), static_cast<int64_t>(tcdiff::FusionMode::kCountAgnostic));
+  EXPECT_TRUE(j.at("use_footwork_adaptor").is_boolean());
+  EXPECT_TRUE(j.at("dropout").is_number_float());
+  EXPECT_EQ(config_json(dbn::DbnConfig::tiny()).at("blocks").dump(), std::to_string(dbn::DbnConfig::tiny().blocks));
+}
+
 }  // namespace
-}  // namespace troupe::train
+}  // namespace troupe::model

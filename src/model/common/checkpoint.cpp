@@ -1,11 +1,11 @@
-#include "train/checkpoint.h"
+#include "model/common/checkpoint.h"
 
 #include <map>
 #include <sstream>
 
 #include "core/atomic_file.h"
 
-namespace troupe::train {
+namespace troupe::model {
 namespace {
 
 const std::string kFormatName = "troupe.format";
@@ -94,4 +94,4 @@ void save_checkpoint(const std::string& path, const CheckpointFormat& format,
   write_path_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
 }
 
-}  // namespace troupe::train
+}  // namespace troupe::model

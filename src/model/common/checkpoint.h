@@ -17,10 +17,12 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.h"
 #include "core/input.h"
 
-namespace troupe::train {
+namespace troupe::model {
 
 // Every checkpoint file starts with these keys.
 struct CheckpointFormat {
@@ -88,6 +90,30 @@ std::vector<std::pair<std::string, double>> config_values(const Config& config) 
 std::string config_difference(const std::vector<std::pair<std::string, double>>& a,
                               const std::vector<std::pair<std::string, double>>& b);
 
+// Throws Error naming the first differing field when a checkpoint's config is not `current`.
+template <class Config>
+void require_same_config(const Config& stored, const Config& current, const std::string& what) {
+  const std::string difference = config_difference(config_values(stored), config_values(current));
+  if (!difference.empty())
+    throw Error("the checkpoint was trained with another " + what + " config (" + difference + " now)");
+}
+
+// Every field by name for config.json and model.json, each as its own JSON type: integers and
+// enums (their integer value) as integers, bools as booleans, doubles as numbers.
+template <class Config>
+nlohmann::json config_json(const Config& config) {
+  nlohmann::json j = nlohmann::json::object();
+  visit_config_fields(config, [&](const char* name, const auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_enum_v<Field>) {
+      j[name] = static_cast<int64_t>(field);
+    } else {
+      j[name] = field;
+    }
+  });
+  return j;
+}
+
 // The module's weights (parameters and buffers) as a nested archive under `key`.
 void write_weights(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module);
 // Loads them into a module built from the stored config. Archive reads replace tensors
@@ -121,4 +147,4 @@ auto load_checkpoint(const std::string& path, const CheckpointFormat& format, Re
   }
 }
 
-}  // namespace troupe::train
+}  // namespace troupe::model
