@@ -197,26 +197,20 @@ void DbnTrainer::load(torch::serialize::InputArchive& archive) {
 }
 
 nlohmann::json DbnTrainer::describe() const {
-  return {{"model", "dbn"},
-          {"config", model::config_json(model_->config())},
-          {"data", cache_json(cache_)},
-          {"split", split_},
-          {"dancer_counts", sampler_.counts()},
-          {"validation_batches", validation_.size()},
-          {"options",
-           {{"batch", options_.batch},
-            {"total_steps", options_.total_steps},
-            {"lr_milestone", options_.lr_milestone},
-            {"lr_decay", options_.lr_decay},
-            {"clip_grad_norm", options_.clip_grad_norm},
-            {"input_noise", options_.input_noise}}}};
+  return run_description("dbn", model::config_json(model_->config()), cache_, split_, sampler_, validation_.size(),
+                         {{"batch", options_.batch},
+                          {"total_steps", options_.total_steps},
+                          {"lr_milestone", options_.lr_milestone},
+                          {"lr_decay", options_.lr_decay},
+                          {"clip_grad_norm", options_.clip_grad_norm},
+                          {"input_noise", options_.input_noise}});
 }
 
 dbn::TrainedDbn load_trained_dbn(const std::string& checkpoint_path) {
   return model::load_checkpoint(checkpoint_path, kDbnRunFormat, [](torch::serialize::InputArchive& archive) {
-    auto model = dbn::load_dbn(archive);
-    model->eval();
-    return dbn::TrainedDbn{model, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
+    auto navigator = dbn::load_dbn(archive);
+    navigator->eval();
+    return dbn::TrainedDbn{navigator, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
   });
 }
 

@@ -266,6 +266,18 @@ nlohmann::json cache_json(const data::DatasetCache& cache) {
   return {{"options", manifest.at("options")}, {"source", manifest.at("source")}};
 }
 
+nlohmann::json run_description(const std::string& model, const nlohmann::json& config, const data::DatasetCache& cache,
+                               const std::string& split, const WindowSampler& sampler, size_t validation_batches,
+                               const nlohmann::json& options) {
+  return {{"model", model},
+          {"config", config},
+          {"data", cache_json(cache)},
+          {"split", split},
+          {"dancer_counts", sampler.counts()},
+          {"validation_batches", validation_batches},
+          {"options", options}};
+}
+
 void copy_weights(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
   const auto copy_all = [](const std::vector<torch::Tensor>& source, std::vector<torch::Tensor> target) {

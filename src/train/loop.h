@@ -137,6 +137,10 @@ std::vector<std::vector<int64_t>> validation_batches(const data::DatasetCache& c
 
 // config.json's description of the cache: its options and source.
 nlohmann::json cache_json(const data::DatasetCache& cache);
+// A trainer's describe(): which network, its config, the data it samples and its options.
+nlohmann::json run_description(const std::string& model, const nlohmann::json& config, const data::DatasetCache& cache,
+                               const std::string& split, const WindowSampler& sampler, size_t validation_batches,
+                               const nlohmann::json& options);
 
 // A module holder moved to `device` (for member initializers, before an optimizer takes its
 // parameters).

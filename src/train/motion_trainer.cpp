@@ -153,30 +153,26 @@ void MotionTrainer::load(torch::serialize::InputArchive& archive) {
 }
 
 nlohmann::json MotionTrainer::describe() const {
-  return {{"model", "motion"},
-          {"fusion", tcdiff::fusion_mode_name(model_->config().fusion)},
-          {"config", model::config_json(model_->config())},
-          {"data", cache_json(cache_)},
-          {"split", split_},
-          {"dancer_counts", sampler_.counts()},
-          {"validation_batches", validation_.size()},
-          {"options",
-           {{"batch", options_.batch},
-            {"lr", options_.lr},
-            {"lr_final", options_.lr_final},
-            {"ema_beta", options_.ema_beta},
-            {"clip_grad_norm", options_.clip_grad_norm},
-            {"init", options_.init}}}};
+  auto description = run_description("motion", model::config_json(model_->config()), cache_, split_, sampler_,
+                                     validation_.size(),
+                                     {{"batch", options_.batch},
+                                      {"lr", options_.lr},
+                                      {"lr_final", options_.lr_final},
+                                      {"ema_beta", options_.ema_beta},
+                                      {"clip_grad_norm", options_.clip_grad_norm},
+                                      {"init", options_.init}});
+  description["fusion"] = tcdiff::fusion_mode_name(model_->config().fusion);
+  return description;
 }
 
 tcdiff::TrainedMotion load_trained_motion(const std::string& checkpoint_path) {
   return model::load_checkpoint(checkpoint_path, kMotionRunFormat, [](torch::serialize::InputArchive& archive) {
-    auto model = tcdiff::load_denoiser(archive);
-    Ema averaged(*model, 0.0);
+    auto denoiser = tcdiff::load_denoiser(archive);
+    Ema averaged(*denoiser, 0.0);
     averaged.load(archive);
-    averaged.copy_to(*model);
-    model->eval();
-    return tcdiff::TrainedMotion{model, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
+    averaged.copy_to(*denoiser);
+    denoiser->eval();
+    return tcdiff::TrainedMotion{denoiser, model::TrainingData::load(archive), model::read_int(archive, "run.step")};
   });
 }
 
