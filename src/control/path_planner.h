@@ -42,9 +42,4 @@ struct Trajectories {
 Trajectories plan_paths(const std::vector<Keyframe>& keys, const std::vector<SwapEvent>& swaps, int frames,
                         const PlannerOptions& options);
 
-// The slot of `to` each dancer of `from` takes, minimising the total squared travel (exact, by the
-// Hungarian method). With that assignment straight simultaneous paths between two formations whose
-// spacing is at least sqrt(2) times the minimum distance never come closer than it.
-std::vector<int> assign_slots(const Formation& from, const Formation& to);
-
 }  // namespace troupe::control

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "control/assignment.h"
 #include "core/error.h"
 #include "core/input.h"
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "audio/wav_write.h"
+#include "control/assignment.h"
 #include "control/path_planner.h"
 #include "core/atomic_file.h"
 #include "core/error.h"

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 
+#include "control/assignment.h"
 #include "core/error.h"
 #include "measure.h"
 
