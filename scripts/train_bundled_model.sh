@@ -1,23 +1,18 @@
 #!/usr/bin/env bash
 # Builds the bundled model (models/troupe-synth-v3) on CPU: two hours of Troupe-Synth, its cache,
-# the small DBN and the small count-agnostic denoiser, then packs them. The denoiser trains in
-# two runs: MOTION_STEPS at Adan's constant rate, then ANNEAL_STEPS more from those weights with
-# the rate falling on a cosine to 5 % (`--init`, `--lr-final`). Every stage resumes:
+# the small DBN and the small count-agnostic denoiser, then packs them. Every stage resumes:
 # run the script again after any stop (a killed process, a reboot, a new session) and it goes on
 # from the last checkpoint, so the denoiser's long run can span several sittings. Everything runs
 # at the lowest priority (nice 19) so that builds and benchmarks beside it keep the cores.
 #
 #   bash scripts/train_bundled_model.sh            # train (or go on) to MOTION_STEPS, then pack
 #   PACK_ONLY=1 bash scripts/train_bundled_model.sh # pack the newest checkpoints now
-#   MOTION_INIT=models/troupe-synth-v3 bash ...     # anneal from these weights, no first run
 #
 # WORK holds the data and runs (about 2 GB, outside git). docs/model_card.md has the figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WORK=${WORK:-/var/tmp/troupe-bundle-v3}
-MOTION_STEPS=${MOTION_STEPS:-14000}
-ANNEAL_STEPS=${ANNEAL_STEPS:-2500}
-MOTION_INIT=${MOTION_INIT:-}
+MOTION_STEPS=${MOTION_STEPS:-14000}  # the bundled denoiser is this run at step 14,000
 DBN_STEPS=${DBN_STEPS:-2000}
 MODEL_ID=${MODEL_ID:-troupe-synth-v3}
 T=build/troupe
@@ -37,21 +32,11 @@ if [ -z "${PACK_ONLY:-}" ]; then
   run --threads 1 train dbn --data "$WORK/cache" --config small --out "$WORK/dbn" --steps "$DBN_STEPS" --batch 32 \
     --input-noise 0.03 --log-every 100 --checkpoint-every 250 $(resume_flag "$WORK/dbn") &
   pids+=($!)
-  (
-    motion_options=(--data "$WORK/cache" --config small --fusion count-agnostic --batch 8 --log-every 50
-      --checkpoint-every 200 --val-every 1000)
-    if [ -z "$MOTION_INIT" ]; then
-      run --threads 1 train motion "${motion_options[@]}" --out "$WORK/motion" --steps "$MOTION_STEPS" \
-        $(resume_flag "$WORK/motion")
-      MOTION_INIT=$WORK/motion/checkpoint.pt
-    fi
-    # A copy: packing may replace MOTION_INIT (the bundled model) while the run resumes from it.
-    [ -e "$WORK/anneal-init" ] || cp -r "$MOTION_INIT" "$WORK/anneal-init"
-    run --threads 1 train motion "${motion_options[@]}" --out "$WORK/motion-anneal" --steps "$ANNEAL_STEPS" \
-      --init "$WORK/anneal-init" --lr-final 0.05 $(resume_flag "$WORK/motion-anneal")
-  ) &
+  run --threads 1 train motion --data "$WORK/cache" --config small --fusion count-agnostic --out "$WORK/motion" \
+    --steps "$MOTION_STEPS" --batch 8 --log-every 50 --checkpoint-every 200 --val-every 1000 \
+    $(resume_flag "$WORK/motion") &
   pids+=($!)
   for pid in "${pids[@]}"; do wait "$pid"; done
 fi
-"$T" model pack --dbn "$WORK/dbn/checkpoint.pt" --motion "$WORK/motion-anneal/checkpoint.pt" \
+"$T" model pack --dbn "$WORK/dbn/checkpoint.pt" --motion "$WORK/motion/checkpoint.pt" \
   --out "models/$MODEL_ID" --id "$MODEL_ID"

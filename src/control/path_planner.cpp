@@ -11,20 +11,14 @@
 
 #include "core/error.h"
 #include "core/input.h"
+#include "control/move.h"
 
 namespace troupe::control {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTolerance = 1e-9;
 // Collisions are checked at every frame and half-way between frames.
 constexpr int kSamplesPerFrame = 2;
-
-Point operator+(Point a, Point b) { return {a.x + b.x, a.y + b.y}; }
-Point operator-(Point a, Point b) { return {a.x - b.x, a.y - b.y}; }
-Point operator*(double k, Point a) { return {k * a.x, k * a.y}; }
-Point left_of(Point a) { return {-a.y, a.x}; }
-double norm(Point a) { return std::hypot(a.x, a.y); }
 
 std::string number(double value, int decimals = 2) {
   char text[64];
@@ -40,66 +34,6 @@ std::string swap_name(const std::vector<SwapEvent>& swaps, size_t s) {
   const SwapEvent& e = swaps[s];
   return "swap " + std::to_string(s) + " (dancers " + std::to_string(e.a) + " and " + std::to_string(e.b) + ", " +
          number(e.start) + "-" + number(e.end) + " s)";
-}
-
-// Minimum-jerk progress 10u^3 - 15u^4 + 6u^5: starts and stops with zero velocity and acceleration.
-double ease(double u) { return u * u * u * (10 + u * (-15 + 6 * u)); }
-double ease_rate(double u) { return 30 * u * u * (1 - u) * (1 - u); }
-// The peak of ease_rate, at u = 1/2.
-constexpr double kPeakEaseRate = 1.875;
-// A sideways bump 64u^3(1-u)^3: 1 half-way, flat at both ends, so a detour keeps the ease's
-// zero velocity at the keyframes.
-double bump(double u) { return 64 * std::pow(u * (1 - u), 3); }
-double bump_rate(double u) { return 192 * std::pow(u * (1 - u), 2) * (1 - 2 * u); }
-
-// One dancer's movement over [start, end]: standing at `from` before, at `to` after.
-struct Move {
-  double start = 0, end = 0;
-  Point from, to;
-  double bump = 0;      // easing moves: sideways offset half-way (m), positive to the left of travel
-  bool orbit = false;   // swaps: half an ellipse around the midpoint of from and to
-  double flatness = 1;  // orbits: the ellipse's semi-minor axis over its semi-major axis
-  int turn = 1;         // orbits: +1 counter-clockwise, -1 clockwise
-};
-
-// Progress u in [0, 1] and du/dt of a move at time t.
-std::pair<double, double> progress(const Move& m, double t) {
-  if (t <= m.start) return {0.0, 0.0};
-  if (t >= m.end) return {1.0, 0.0};
-  const double duration = m.end - m.start;
-  return {(t - m.start) / duration, 1 / duration};
-}
-
-// The orbit's half-axis vectors: from the midpoint to `from`, and sideways (scaled by flatness).
-std::pair<Point, Point> orbit_axes(const Move& m) {
-  const Point half = 0.5 * (m.to - m.from);
-  return {-1.0 * half, -m.turn * m.flatness * left_of(half)};
-}
-
-Point position(const Move& m, double t) {
-  const double u = progress(m, t).first;
-  if (u >= 1) return m.to;
-  if (m.orbit) {
-    const auto [major, minor] = orbit_axes(m);
-    const double angle = kPi * ease(u);
-    return 0.5 * (m.from + m.to) + std::cos(angle) * major + std::sin(angle) * minor;
-  }
-  const Point travel = m.to - m.from;
-  const Point side = norm(travel) > 0 ? (1 / norm(travel)) * left_of(travel) : Point{};
-  return m.from + ease(u) * travel + m.bump * bump(u) * side;
-}
-
-double speed(const Move& m, double t) {
-  const auto [u, rate] = progress(m, t);
-  if (rate == 0) return 0;
-  if (m.orbit) {
-    const auto [major, minor] = orbit_axes(m);
-    const double angle = kPi * ease(u), angle_rate = kPi * ease_rate(u) * rate;
-    return angle_rate * norm(-std::sin(angle) * major + std::cos(angle) * minor);
-  }
-  const Point travel = m.to - m.from;
-  const Point side = norm(travel) > 0 ? (1 / norm(travel)) * left_of(travel) : Point{};
-  return rate * norm(ease_rate(u) * travel + m.bump * bump_rate(u) * side);
 }
 
 using Path = std::vector<Point>;  // a dancer's positions at an episode's sample times
