@@ -49,7 +49,9 @@ std::string read_model_id(const std::string& dir) {
   try {
     const auto j = nlohmann::json::parse(text);
     if (j.at("format") != kModelFormat) fail_file(path, "not a Troupe model description");
-    const int version = j.at("version").get<int>();
+    const auto& stamp = j.at("version");
+    if (!stamp.is_number_integer()) fail_file(path, "malformed model description: \"version\" is not an integer");
+    const int64_t version = stamp.get<int64_t>();
     if (version != kModelVersion) {
       fail_file(path, "model format version " + std::to_string(version) + ", this build reads version " +
                           std::to_string(kModelVersion));
