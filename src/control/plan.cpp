@@ -240,10 +240,17 @@ class PlanReader {
   }
 
   // Swaps before a keyframe change who stands where, and so who is nearest to each of its slots.
+  // The group holds the first keyframe from the start, so no swap may come before it (the
+  // planner's rule, checked here while the swap can still be named).
   void apply_swaps_before(double time, const std::vector<SwapEvent>& swaps) {
     std::vector<SwapEvent> due;
-    for (const SwapEvent& e : swaps) {
-      if (e.start >= applied_until_ && e.start < time) due.push_back(e);
+    for (size_t s = 0; s < swaps.size(); ++s) {
+      const SwapEvent& e = swaps[s];
+      if (e.start < applied_until_ || e.start >= time) continue;
+      if (standing_.empty())
+        fail("swap " + std::to_string(s) + " (t=" + seconds(e.start) + ")",
+             "starts before the first keyframe (t=" + seconds(time) + "), which the group holds from the start");
+      due.push_back(e);
     }
     std::sort(due.begin(), due.end(), [](const SwapEvent& l, const SwapEvent& r) { return l.start < r.start; });
     for (const SwapEvent& e : due) std::swap(standing_[e.a], standing_[e.b]);

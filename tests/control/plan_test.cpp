@@ -153,6 +153,15 @@ std::string plan_with(const std::string& fields) {
   return R"({"keyframes": [{"time": 0, "formation": "line"}], )" + fields + "}";
 }
 
+// A swap before the first keyframe (found by fuzz_plan: it indexed a formation not yet read and
+// crashed `troupe generate`) is refused naming it, as the planner would.
+TEST(Plan, ASwapBeforeTheFirstKeyframeIsRefusedNamingIt) {
+  EXPECT_EQ(refusal(R"({"keyframes": [{"bar": 2, "formation": "line"}, {"bar": 6, "formation": "circle"}],
+                       "swaps": [{"dancers": [0, 3], "bar": 1}]})"),
+            "plan.json: swap 0 (t=2.00 s): starts before the first keyframe (t=4.00 s), which the group holds from "
+            "the start");
+}
+
 TEST(PlanLimits, SpeedsAndDistancesMustBePositiveAndBounded) {
   EXPECT_MENTIONS(refusal(plan_with(R"("max_speed": 0)")),
                   "plan.json: plan: \"max_speed\" is 0 m/s, expected more than 0 and at most 10");
