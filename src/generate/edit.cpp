@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/input.h"
 #include "audio/slice.h"
+#include "control/move.h"
 #include "control/path_planner.h"
 #include "data/prepare.h"
 #include "diffusion/trajectory_diffusion.h"
@@ -68,9 +69,14 @@ std::string seconds_text(double s) {  // "12.5", "5": at most two decimals
   return text;
 }
 
+// The margin in frames, after checking it is 0 to 0.5 s.
+int64_t margin_frames(const EditRequest& request) {
+  if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5)) throw Error("--margin must be 0 to 0.5 s");
+  return std::lround(request.margin_seconds * kFps);
+}
+
 Frames span_frames(const EditRequest& request, const control::BeatGrid& grid, int64_t frames) {
-  if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5))
-    throw Error("--margin must be 0 to 0.5 s");
+  const int64_t margin = margin_frames(request);
   const double duration = static_cast<double>(frames) / kFps;
   const double from = request.from ? grid.time_of(*request.from, "--from") : 0.0;
   const double to = request.to ? grid.time_of(*request.to, "--to") : duration;
@@ -81,7 +87,6 @@ Frames span_frames(const EditRequest& request, const control::BeatGrid& grid, in
   f.begin = std::clamp<int64_t>(std::lround(from * kFps), 0, frames);
   f.end = std::clamp<int64_t>(std::lround(to * kFps), 0, frames);
   if (f.end <= f.begin) throw Error("the span from " + seconds_text(from) + " s to " + seconds_text(to) + " s is empty");
-  const auto margin = static_cast<int64_t>(std::lround(request.margin_seconds * kFps));
   f.region_begin = std::max<int64_t>(0, f.begin - margin);
   f.region_end = std::min(frames, f.end + margin);
   return f;
@@ -185,7 +190,6 @@ void copy_region(torch::Tensor& to, const torch::Tensor& from, const std::vector
   }
 }
 
-
 // The dance an edit starts from, (C, T, ...) float64: motion.npz's arrays and the requested paths.
 struct Base {
   torch::Tensor poses, trans, joints, contacts, requested;
@@ -211,7 +215,7 @@ Base lengthened(const Base& base, int64_t frames) {
 
 // --extend: the frames after the old end, widened backwards by the margin.
 Frames extension_frames(const EditRequest& request, int64_t old_frames, int64_t song_frames) {
-  if (!(request.margin_seconds >= 0 && request.margin_seconds <= 0.5)) throw Error("--margin must be 0 to 0.5 s");
+  const int64_t margin = margin_frames(request);
   if (request.from || request.to) throw Error("--extend continues after the dance's end: leave --from and --to out");
   const int64_t frames = old_frames + std::lround(request.extend_seconds * kFps);
   if (frames > song_frames)
@@ -222,26 +226,27 @@ Frames extension_frames(const EditRequest& request, int64_t old_frames, int64_t 
   Frames f;
   f.begin = old_frames;
   f.end = frames;
-  f.region_begin = std::max<int64_t>(0, old_frames - std::lround(request.margin_seconds * kFps));
+  f.region_begin = std::max<int64_t>(0, old_frames - margin);
   f.region_end = frames;
   return f;
 }
 
-control::Keyframe keyframe_at(const torch::Tensor& paths, int64_t frame, double transition = -1) {
+// The positions of `paths` (C, T, 2) at `frame` as a keyframe.
+control::Keyframe keyframe_at(const torch::Tensor& paths, int64_t frame) {
   control::Keyframe key;
   key.time = static_cast<double>(frame) / kFps;
-  key.transition = transition;
   const auto a = paths.accessor<double, 3>();
   for (int64_t d = 0; d < paths.size(0); ++d) key.positions.push_back({a[d][frame][0], a[d][frame][1]});
   return key;
 }
 
-// Seconds the group needs to walk from one formation to another on minimum-jerk paths, whose
-// top speed is 15/8 of their mean, with a quarter to spare; at least one second.
+// Seconds the group needs to walk from one formation to another on the planner's minimum-jerk
+// paths, whose top speed is kPeakEaseRate (15/8) times their mean, with a quarter to spare; at
+// least one second.
 double return_time(const control::Formation& from, const control::Formation& to, double max_speed) {
   double farthest = 0;
   for (size_t d = 0; d < from.size(); ++d) farthest = std::max(farthest, std::hypot(to[d].x - from[d].x, to[d].y - from[d].y));
-  return std::max(1.0, 1.25 * 15.0 / 8.0 * farthest / max_speed);
+  return std::max(1.0, 1.25 * control::kPeakEaseRate * farthest / max_speed);
 }
 
 // The planner's paths start and end at rest; the kept ones may be moving. Over the margin's
@@ -321,6 +326,13 @@ torch::Tensor planned_span(const control::FormationPlan& plan, const torch::Tens
 }
 
 }  // namespace
+
+audio::Audio music_of_frames(const audio::Audio& song, int64_t first, int64_t count) {
+  // Frame k starts at sample k * rate / 30, a whole number at the rates music.wav is written in.
+  const double samples_per_frame = song.sample_rate / kFps;
+  return audio::slice_samples(song, static_cast<size_t>(std::llround(static_cast<double>(first) * samples_per_frame)),
+                              static_cast<size_t>(std::llround(static_cast<double>(count) * samples_per_frame)));
+}
 
 BodyParts parse_body_parts(const std::string& name) {
   if (name == "body") return BodyParts::kBody;
@@ -499,10 +511,7 @@ Trimmed trim_dance(const DanceFolder& folder, const std::optional<std::string>& 
   trimmed.dance.requested = cut(base.requested);
   trimmed.dance.trajectory_source = folder.trajectory_source;
   trimmed.dance.feet_locked = folder.report.value("foot_lock", false);
-  // Frame k starts at sample k * rate / 30, a whole number at the rates music.wav is written in.
-  const double samples_per_frame = folder.song.sample_rate / kFps;
-  trimmed.song = audio::slice_samples(folder.song, static_cast<size_t>(std::llround(f.begin * samples_per_frame)),
-                                      static_cast<size_t>(std::llround((f.end - f.begin) * samples_per_frame)));
+  trimmed.song = music_of_frames(folder.song, f.begin, f.end - f.begin);
   trimmed.record = {{"source", folder.dir},
                     {"trimmed", true},
                     {"from_s", static_cast<double>(f.begin) / kFps},

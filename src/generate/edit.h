@@ -66,6 +66,9 @@ struct EditResult {
 EditResult edit_dance(const DanceFolder& folder, const audio::Audio& song, Models& models, const EditRequest& request,
                       const control::BeatGrid& grid);
 
+// The music of motion frames [first, first + count) of `song` (frame k starts at k / 30 s).
+audio::Audio music_of_frames(const audio::Audio& song, int64_t first, int64_t count);
+
 struct Trimmed {
   Dance dance;
   audio::Audio song;

@@ -1,5 +1,6 @@
 #include "generate/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -50,12 +51,16 @@ std::vector<int64_t> covering_starts(int64_t frames, int64_t window, int64_t str
 }
 
 // The DBN reads music for every frame of the song: the song tiled by windows, each frame's
-// features from the one window holding it (the last window ends with the song).
+// features from the one window holding it (the last window ends with the song). Frames
+// [first, frames) only, from the windows that hold them. (1, frames - first, music_dim)
 torch::Tensor song_music_track(const audio::Audio& song, int64_t frames, const data::CacheOptions& options,
-                               const std::string& source) {
-  auto track = torch::empty({1, frames, data::music_dim(options.features)}, torch::kFloat32);
+                               const std::string& source, int64_t first = 0) {
+  auto track = torch::empty({1, frames - first, data::music_dim(options.features)}, torch::kFloat32);
   for (const int64_t start : covering_starts(frames, options.window, options.window)) {
-    track.narrow(1, start, options.window).copy_(music_features_at(song, start, options, source));
+    const int64_t begin = std::max(start, first), end = start + options.window;
+    if (end <= first) continue;
+    track.narrow(1, begin - first, end - begin)
+        .copy_(music_features_at(song, start, options, source).narrow(1, begin - start, end - begin));
   }
   return track;
 }
@@ -107,7 +112,7 @@ torch::Tensor navigate(const audio::Audio& song, const std::string& source, Mode
   const motion::Normalizer& normalizer = models.dbn.data.normalizer;
   const auto xy_normalizer = normalizer.slice(motion::kTrajectoryBegin, motion::kTrajectoryEnd);
   const auto music =
-      song_music_track(song, frames, feature_options(models), source).narrow(1, first, frames - first).to(options.device);
+      song_music_track(song, frames, feature_options(models), source, first).to(options.device);
   const auto normalized_seed = xy_normalizer.normalize_unclipped(seed).to(torch::kFloat32).to(options.device);
   const auto metres = dbn::generate_trajectories(models.dbn.model, normalized_seed, music, frames - first, &normalizer,
                                                  &options.floor_limits);
@@ -251,9 +256,9 @@ Dance generate_dance(const audio::Audio& song, const std::string& source, Models
   const motion::Normalizer& normalizer = models.motion.data.normalizer;
   auto metric = normalizer.unnormalize(normalized.to(torch::kFloat64));
   if (options.start_pose) {  // the start pose comes back as given, even outside the training range
-    const int64_t first = motion::kRootEnd - 1, count = motion::kRot6dEnd - first;
-    metric.narrow(1, 0, 1).narrow(-1, first, count).copy_(
-        normalizer.unnormalize_unclipped(normalized.narrow(1, 0, 1).to(torch::kFloat64)).narrow(-1, first, count));
+    const int64_t count = kStartPoseEnd - kStartPoseBegin;
+    metric.narrow(1, 0, 1).narrow(-1, kStartPoseBegin, count).copy_(
+        normalizer.unnormalize_unclipped(normalized.narrow(1, 0, 1).to(torch::kFloat64)).narrow(-1, kStartPoseBegin, count));
   }
   const motion::DecodedMotion decoded = motion::decode_motion(metric);
   dance.poses = decoded.motion.poses;

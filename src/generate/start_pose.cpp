@@ -5,7 +5,6 @@
 #include "core/error.h"
 #include "data/aioz.h"
 #include "export/motion_file.h"
-#include "motion/representation.h"
 
 namespace troupe::generate {
 
@@ -36,7 +35,7 @@ StartPoseKnown start_pose_known(const StartPose& pose, const motion::Normalizer&
   auto values = torch::zeros({1, dancers, window, motion::kFrameDim}, torch::kFloat32);
   values.select(2, 0).copy_(frame.expand({1, dancers, -1}));
   auto mask = torch::zeros({1, 1, window, motion::kFrameDim}, torch::kBool);
-  mask[0][0][0].narrow(0, motion::kRootEnd - 1, motion::kRot6dEnd - motion::kRootEnd + 1).fill_(true);
+  mask[0][0][0].narrow(0, kStartPoseBegin, kStartPoseEnd - kStartPoseBegin).fill_(true);
   return {values, mask};
 }
 

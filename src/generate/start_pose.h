@@ -7,8 +7,12 @@
 #include <string>
 
 #include "motion/normalizer.h"
+#include "motion/representation.h"
 
 namespace troupe::generate {
+
+// The 151-d channels a start pose holds: root height and the 24 joint rotations.
+constexpr int64_t kStartPoseBegin = motion::kRootEnd - 1, kStartPoseEnd = motion::kRot6dEnd;
 
 struct StartPose {
   torch::Tensor poses;  // (24, 3) float64 axis-angle, Z-up; joint 0 is the root orientation

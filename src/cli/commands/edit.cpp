@@ -10,7 +10,6 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "audio/slice.h"
 #include "cli/progress.h"
 #include "core/error.h"
 #include "generate/edit.h"
@@ -92,8 +91,7 @@ Outcome edited(const Options& opt, const generate::DanceFolder& folder, generate
     request.plan = control::load_plan(opt.formation, static_cast<int>(folder.motion.dancers()), grid);
   auto edit = generate::edit_dance(folder, song, models, request, grid);
   // An extension's music is the longer song up to the dance's new end.
-  const auto samples = static_cast<size_t>(std::llround(edit.dance.frames() * song.sample_rate / generate::kFps));
-  const audio::Audio music = opt.extend.empty() ? song : audio::slice_samples(song, 0, samples);
+  const audio::Audio music = opt.extend.empty() ? song : generate::music_of_frames(song, 0, edit.dance.frames());
   return {std::move(edit.dance), music, grid, std::move(edit.record), request.sampling.seed};
 }
 
