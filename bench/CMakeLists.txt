@@ -12,7 +12,7 @@ endfunction()
 troupe_add_bench(bench_motion SOURCES bench_motion.cpp LIBS troupe_motion)
 troupe_use_torch(bench_motion)
 
-troupe_add_bench(bench_dbn SOURCES bench_dbn.cpp LIBS troupe_dbn)
+troupe_add_bench(bench_dbn SOURCES bench_dbn.cpp LIBS troupe_trainers)
 troupe_use_torch(bench_dbn)
 troupe_add_bench(bench_eval SOURCES bench_eval.cpp LIBS troupe_eval)
 troupe_use_torch(bench_eval)

@@ -14,6 +14,7 @@
 #include "model/dbn/generate.h"
 #include "model/dbn/losses.h"
 #include "steady_state.h"
+#include "train/dbn_trainer.h"
 
 namespace {
 using namespace troupe::dbn;
@@ -63,7 +64,7 @@ void BM_DbnTrainStep(benchmark::State& state) {
   const DbnWindow batch{torch::rand({128, dancers, c.window, 2}) * 2 - 1,
                         torch::randn({128, c.window + c.step, c.music_dim}),
                         torch::rand({128, dancers, c.window, 2}) * 2 - 1};
-  auto optimizer = make_optimizer(model);
+  auto optimizer = troupe::train::dbn_optimizer(model->parameters(), troupe::train::DbnTrainOptions{});
   const auto train_step = [&] {
     optimizer.zero_grad();
     auto loss = dbn_loss(model, batch);

@@ -29,3 +29,5 @@ troupe_use_torch(fuzz_motion_readers)
 troupe_add_fuzzer(motion LIBS fuzz_motion_readers)
 troupe_add_fuzzer(aioz LIBS fuzz_motion_readers)
 troupe_add_fuzzer(checkpoint LIBS troupe_model_common)
+# model.json's reader alone: the rest of troupe_generate is the networks, which fuzz_checkpoint loads.
+troupe_add_fuzzer(model_json SOURCES ${PROJECT_SOURCE_DIR}/src/generate/model_description.cpp LIBS troupe_core nlohmann_json::nlohmann_json)

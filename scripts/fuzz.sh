@@ -15,7 +15,7 @@ shift || true
 harnesses=("$@")
 # checkpoint last: it replays a finding in libtorch's archive reader that is still open
 # (docs/reliability.md).
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz checkpoint)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz model_json checkpoint)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
 export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
@@ -37,6 +37,7 @@ seeds() {
     plan) echo examples/plans ;;
     motion) echo tests/data/npz fuzz/regressions/motion ;;
     aioz) echo tests/data/pickle ;;
+    model_json) echo fuzz/seeds/model_json ;;
     checkpoint) echo models/troupe-synth-v3 ;;  # dbn.pt; motion.pt is past -max_len
   esac
 }

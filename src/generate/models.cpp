@@ -45,21 +45,7 @@ constexpr size_t kMaxModelJsonBytes = size_t{1} << 20;  // a few hundred bytes; 
 std::string read_model_id(const std::string& dir) {
   const std::string path = (fs::path(dir) / "model.json").string();
   if (!fs::exists(path)) fail_file(dir, "not a Troupe model directory (no model.json)");
-  const std::string text = read_text_file(path, kMaxModelJsonBytes, "a model description (JSON)");
-  try {
-    const auto j = nlohmann::json::parse(text);
-    if (j.at("format") != kModelFormat) fail_file(path, "not a Troupe model description");
-    const auto& stamp = j.at("version");
-    if (!stamp.is_number_integer()) fail_file(path, "malformed model description: \"version\" is not an integer");
-    const int64_t version = stamp.get<int64_t>();
-    if (version != kModelVersion) {
-      fail_file(path, "model format version " + std::to_string(version) + ", this build reads version " +
-                          std::to_string(kModelVersion));
-    }
-    return j.at("id").get<std::string>();
-  } catch (const nlohmann::json::exception& e) {
-    fail_file(path, "malformed model description: " + clip(e.what()));
-  }
+  return parse_model_description(read_text_file(path, kMaxModelJsonBytes, "a model description (JSON)"), path);
 }
 
 const model::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};

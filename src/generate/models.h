@@ -12,13 +12,11 @@
 
 #include <string>
 
+#include "generate/model_description.h"
 #include "model/dbn/checkpoint.h"
 #include "model/tcdiff/checkpoint.h"
 
 namespace troupe::generate {
-
-constexpr const char* kModelFormat = "troupe-model";
-constexpr int kModelVersion = 1;
 
 struct Models {
   std::string id;

@@ -101,6 +101,12 @@ void add_roll_out_metrics(dbn::DanceBeatNavigator& model, const motion::Normaliz
 
 }  // namespace
 
+torch::optim::AdamW dbn_optimizer(const std::vector<torch::Tensor>& parameters, const DbnTrainOptions& options) {
+  return torch::optim::AdamW(parameters, torch::optim::AdamWOptions(options.lr)
+                                             .betas({options.adam_beta1, options.adam_beta2})
+                                             .weight_decay(options.weight_decay));
+}
+
 DbnTrainer::DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& config, const DbnTrainOptions& options)
     : cache_(fitting_cache(cache, config)),
       options_(options),
@@ -109,7 +115,7 @@ DbnTrainer::DbnTrainer(const data::DatasetCache& cache, const dbn::DbnConfig& co
       sampler_(cache, split_, trainable_counts(cache, split_, config.max_dancers)),
       validation_(validation_batches(cache, sampler_.counts(), options.validation_windows, options.batch)),
       model_(on_device(dbn::DanceBeatNavigator(config), options.device)),
-      optimizer_(dbn::make_optimizer(model_)) {
+      optimizer_(dbn_optimizer(model_->parameters(), options)) {
   model_->train();
 }
 
@@ -126,7 +132,7 @@ DbnTrainer::TrajectoryBatch DbnTrainer::trajectories(const std::string& split,
 
 double DbnTrainer::learning_rate(int64_t step) const {
   const auto milestone = static_cast<int64_t>(std::llround(options_.lr_milestone * static_cast<double>(options_.total_steps)));
-  return model_->config().learning_rate * (step >= milestone ? options_.lr_decay : 1.0);
+  return options_.lr * (step >= milestone ? options_.lr_decay : 1.0);
 }
 
 LossTerms DbnTrainer::train_step(const StepContext& context) {

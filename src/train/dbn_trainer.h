@@ -28,6 +28,11 @@ inline const model::CheckpointFormat kDbnRunFormat{"troupe-train-dbn", kDbnRunVe
 
 struct DbnTrainOptions {
   int64_t batch = 64;
+  // AdamW as the official trainer sets it (tcdiff_reference.md §2.4).
+  double lr = 2e-3;
+  double adam_beta1 = 0.5;
+  double adam_beta2 = 0.9;
+  double weight_decay = 1e-6;
   int64_t total_steps = 1000;  // places the LR milestone
   // The official milestone is at 7.5% of its 800k steps; a short run would then spend almost
   // all of its steps at the low rate, so the default drops later.
@@ -42,6 +47,9 @@ struct DbnTrainOptions {
   double close_distance = 0.4;  // metres: closer pairs count as collisions in validation
   torch::Device device = torch::kCPU;  // where the DBN trains (model/common/device.h)
 };
+
+// AdamW over `parameters` with the options' rate, betas and weight decay.
+torch::optim::AdamW dbn_optimizer(const std::vector<torch::Tensor>& parameters, const DbnTrainOptions& options);
 
 class DbnTrainer : public Trainee {
  public:

@@ -33,7 +33,7 @@ TEST(ModelDir, AMalformedDescriptionIsOneErrorNamingIt) {
       {R"({"format": "troupe-model", "version": 2, "id": "x"})", "model format version 2, this build reads version 1"},
       {R"({"format": "troupe-model", "version": 1, "id": 7})", "malformed model description"},
       {R"({"format": "other", "version": 1, "id": "x"})", "not a Troupe model description"},
-      {R"([1, 2])", "malformed model description"},
+      {R"([1, 2])", "not a Troupe model description"},
       {"{", "malformed model description"}};
   for (const auto& [text, problem] : cases) {
     const std::string dir_path = model_dir(dir, text);

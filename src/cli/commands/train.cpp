@@ -194,10 +194,10 @@ void add_dbn(CLI::App& train_cmd, const GlobalOptions& global) {
     const train::World world(world_config(*opt, device));
     const auto cache = data::DatasetCache::open(opt->data);
     auto config = dbn::DbnConfig::preset(opt->config);
-    if (opt->lr > 0) config.learning_rate = opt->lr;
     if (opt->lambda_distcon) config.lambda_distcon = *opt->lambda_distcon;
     train::DbnTrainOptions options;
     if (opt->batch > 0) options.batch = opt->batch;
+    if (opt->lr > 0) options.lr = opt->lr;
     options.total_steps = opt->steps;
     options.lr_milestone = opt->lr_milestone;
     options.clip_grad_norm = opt->clip_grad;

@@ -24,31 +24,6 @@ struct TrainedDbn {
 constexpr int64_t kDbnCheckpointVersion = 1;
 inline const model::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnCheckpointVersion};
 
-// Calls visit(name, field) for every DbnConfig field (saving, loading, config.json).
-template <class Config, class Visit>
-void visit_config_fields(Config& c, Visit&& visit) {
-  visit("window", c.window);
-  visit("step", c.step);
-  visit("music_dim", c.music_dim);
-  visit("max_dancers", c.max_dancers);
-  visit("hidden", c.hidden);
-  visit("lstm_layers", c.lstm_layers);
-  visit("music_hidden", c.music_hidden);
-  visit("blocks", c.blocks);
-  visit("heads", c.heads);
-  visit("mlp_ratio", c.mlp_ratio);
-  visit("dropout", c.dropout);
-  visit("lambda_velocity", c.lambda_velocity);
-  visit("lambda_distcon", c.lambda_distcon);
-  visit("distcon_pairs", c.distcon_pairs);
-  visit("savgol_window", c.savgol_window);
-  visit("savgol_order", c.savgol_order);
-  visit("learning_rate", c.learning_rate);
-  visit("adam_beta1", c.adam_beta1);
-  visit("adam_beta2", c.adam_beta2);
-  visit("weight_decay", c.weight_decay);
-}
-
 // Writes "dbn.config.<field>" for every DbnConfig field and "dbn.weights" (a nested archive).
 void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model);
 // Rebuilds the model from the stored config and loads its weights. A missing key, an invalid

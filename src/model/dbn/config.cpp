@@ -25,9 +25,6 @@ void DbnConfig::validate() const {
           "distcon_pairs must be all (0) or adjacent (1)");
   require(savgol_window >= 1 && savgol_window % 2 == 1, "savgol_window must be odd");
   require(savgol_order >= 0 && savgol_order < savgol_window, "savgol_order must be in 0..savgol_window-1");
-  require(learning_rate > 0.0 && weight_decay >= 0.0, "learning_rate must be > 0 and weight_decay >= 0");
-  require(adam_beta1 >= 0.0 && adam_beta1 < 1.0 && adam_beta2 >= 0.0 && adam_beta2 < 1.0,
-          "Adam betas must be in [0, 1)");
 }
 
 DbnConfig DbnConfig::paper() { return DbnConfig{}; }

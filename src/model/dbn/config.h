@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "model/common/config_fields.h"
+
 namespace troupe::dbn {
 
 // Which dancer pairs the Distance-Consistency loss compares.
@@ -12,39 +14,40 @@ enum class DistConPairs : int64_t {
   kAdjacent = 1,  // dancers d and d+1 only, plain mean (the official code, for comparisons)
 };
 
+// Every DbnConfig field, once: X(type, name, default) (model/common/config_fields.h).
+//
+// Data. One call reads W frames of every dancer's (x, y), normalized, plus the music of W + step
+// frames, and predicts each input frame's position `step` frames later: inputs [s, s+W) ->
+// targets [s+step, s+W+step). step = 1 is the paper's frame-by-frame recursion; the official code
+// uses W = 100, step = 25 (25 new frames per call). music_dim is 35 for the paper's features, 876
+// for the official 438-d packed 2:1; any C in 1..max_dancers runs.
+//
+// Trajectory Encoder: a temporal LSTM over each dancer's coordinates, a 3-layer music-MLP and M
+// trajectory-attention blocks, all `hidden` wide; the block MLP's inner width is mlp_ratio *
+// hidden; dropout on the residual branches.
+//
+// Loss: L_dbn = L_recon + lambda_v L_v + lambda_DistCon L_DistCon. Generated trajectories are
+// smoothed by Savitzky-Golay with the official helper's window and order.
+#define TROUPE_DBN_CONFIG_FIELDS(X)                     \
+  X(int64_t, window, 100) /* W */                       \
+  X(int64_t, step, 25)                                  \
+  X(int64_t, music_dim, 35)                             \
+  X(int64_t, max_dancers, 10) /* identity-table rows */ \
+  X(int64_t, hidden, 64)                                \
+  X(int64_t, lstm_layers, 3)                            \
+  X(int64_t, music_hidden, 256) /* music-MLP width */   \
+  X(int64_t, blocks, 6)         /* M */                 \
+  X(int64_t, heads, 8)                                  \
+  X(int64_t, mlp_ratio, 4)                              \
+  X(double, dropout, 0.1)                               \
+  X(double, lambda_velocity, 2.0)                       \
+  X(double, lambda_distcon, 2.0)                        \
+  X(DistConPairs, distcon_pairs, DistConPairs::kAll)    \
+  X(int64_t, savgol_window, 21)                         \
+  X(int64_t, savgol_order, 3)
+
 struct DbnConfig {
-  // Data. One call reads W frames of every dancer's (x, y), normalized, plus the music of
-  // W + step frames, and predicts each input frame's position `step` frames later: inputs
-  // [s, s+W) -> targets [s+step, s+W+step). step = 1 is the paper's frame-by-frame recursion;
-  // the official code uses W = 100, step = 25 (25 new frames per call).
-  int64_t window = 100;  // W
-  int64_t step = 25;
-  int64_t music_dim = 35;    // per motion frame: 35 for the paper's features, 876 for the official 438-d packed 2:1
-  int64_t max_dancers = 10;  // rows of the identity encoding; any C in 1..max_dancers runs
-
-  // Trajectory Encoder.
-  int64_t hidden = 64;         // width of the LSTM, music-MLP output, attention and decoder
-  int64_t lstm_layers = 3;     // the temporal LSTM run over each dancer's coordinates
-  int64_t music_hidden = 256;  // inner width of the 3-layer music-MLP
-  int64_t blocks = 6;          // M, trajectory-attention blocks
-  int64_t heads = 8;
-  int64_t mlp_ratio = 4;  // the block MLP's inner width is mlp_ratio * hidden
-  double dropout = 0.1;   // on the residual branches
-
-  // Loss: L_dbn = L_recon + lambda_v L_v + lambda_DistCon L_DistCon.
-  double lambda_velocity = 2.0;
-  double lambda_distcon = 2.0;
-  DistConPairs distcon_pairs = DistConPairs::kAll;
-
-  // Savitzky-Golay smoothing of generated trajectories (the official helper's values).
-  int64_t savgol_window = 21;
-  int64_t savgol_order = 3;
-
-  // AdamW as the official trainer sets it (tcdiff_reference.md §2.4).
-  double learning_rate = 2e-3;
-  double adam_beta1 = 0.5;
-  double adam_beta2 = 0.9;
-  double weight_decay = 1e-6;
+  TROUPE_DBN_CONFIG_FIELDS(TROUPE_CONFIG_MEMBER)
 
   int64_t head_dim() const { return hidden / heads; }
   // Throws troupe::Error naming the first inconsistent field.
@@ -58,5 +61,7 @@ struct DbnConfig {
   static DbnConfig tiny();
   static DbnConfig preset(const std::string& name);  // throws troupe::Error for unknown names
 };
+
+TROUPE_CONFIG_VISITOR(DbnConfig, TROUPE_DBN_CONFIG_FIELDS)
 
 }  // namespace troupe::dbn

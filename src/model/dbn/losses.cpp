@@ -105,11 +105,4 @@ DbnLoss dbn_loss(DanceBeatNavigator& model, const DbnWindow& window) {
                   window.present);
 }
 
-torch::optim::AdamW make_optimizer(DanceBeatNavigator& model) {
-  const auto& c = model->config();
-  return torch::optim::AdamW(
-      model->parameters(),
-      torch::optim::AdamWOptions(c.learning_rate).betas({c.adam_beta1, c.adam_beta2}).weight_decay(c.weight_decay));
-}
-
 }  // namespace troupe::dbn

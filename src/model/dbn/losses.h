@@ -63,7 +63,4 @@ DbnWindow window_at(const torch::Tensor& trajectories, const torch::Tensor& musi
 // loss.total.backward() and steps its optimizer.
 DbnLoss dbn_loss(DanceBeatNavigator& model, const DbnWindow& window);
 
-// AdamW with the config's learning rate, betas and weight decay.
-torch::optim::AdamW make_optimizer(DanceBeatNavigator& model);
-
 }  // namespace troupe::dbn

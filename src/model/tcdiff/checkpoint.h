@@ -24,36 +24,6 @@ struct TrainedMotion {
 constexpr int64_t kDenoiserCheckpointVersion = 1;
 inline const model::CheckpointFormat kDenoiserCheckpointFormat{"troupe-denoiser", kDenoiserCheckpointVersion};
 
-// Calls visit(name, field) for every TcdiffConfig field (saving, loading, config.json).
-template <class Config, class Visit>
-void visit_config_fields(Config& c, Visit&& visit) {
-  visit("frame_dim", c.frame_dim);
-  visit("window", c.window);
-  visit("music_dim", c.music_dim);
-  visit("dancers", c.dancers);
-  visit("max_dancers", c.max_dancers);
-  visit("latent_dim", c.latent_dim);
-  visit("layers", c.layers);
-  visit("heads", c.heads);
-  visit("ff_dim", c.ff_dim);
-  visit("music_encoder_layers", c.music_encoder_layers);
-  visit("dropout", c.dropout);
-  visit("fusion", c.fusion);
-  visit("use_fusion_projection", c.use_fusion_projection);
-  visit("fusion_hidden", c.fusion_hidden);
-  visit("use_footwork_adaptor", c.use_footwork_adaptor);
-  visit("csl_layers", c.csl_layers);
-  visit("csl_dim", c.csl_dim);
-  visit("context_dim", c.context_dim);
-  visit("diffusion_steps", c.diffusion_steps);
-  visit("music_drop_prob", c.music_drop_prob);
-  visit("one_stage_baseline", c.one_stage_baseline);
-  visit("weight_simple", c.weight_simple);
-  visit("weight_velocity", c.weight_velocity);
-  visit("weight_rfk", c.weight_rfk);
-  visit("weight_contact", c.weight_contact);
-}
-
 // "paper" or "count-agnostic", the CLI's names; parse_fusion_mode throws Error for others.
 std::string fusion_mode_name(FusionMode mode);
 FusionMode parse_fusion_mode(const std::string& name);

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "model/common/config_fields.h"
+
 namespace troupe::tcdiff {
 
 // How the C dancers of a frame are fused into one group agent (Fusion Projection, Fig. 3).
@@ -13,46 +15,52 @@ enum class FusionMode {
   kCountAgnostic,  // a shared MLP over [dancer, group mean]: one model serves any C
 };
 
+// Every TcdiffConfig field, once: X(type, name, default) (model/common/config_fields.h).
+//
+// Data: the per-dancer frame vector (motion/representation.h); L motion frames per sample (the
+// official code uses 150); music_dim 35 for the paper's features, 876 for the official 438-d
+// packed 2:1; C dancers for FusionMode::kPaper, and the dancer-identity table's size for the
+// count-agnostic mode.
+// Fusion Projection and Footwork Adaptor (a linear layer and W ConcatSquashLinear layers of
+// width d_csl, conditioned on a d_ctx context) each have an ablation switch (Table 3).
+// Diffusion: T steps of a cosine schedule, x0 prediction; the music is dropped with
+// music_drop_prob for classifier-free guidance (its sampling weight: generate::GenerateOptions).
+// one_stage_baseline is the EDGE-style model whose trajectory is noised and denoised too.
+// Loss weights are EDGE's, which the official code uses.
+#define TROUPE_TCDIFF_CONFIG_FIELDS(X)                       \
+  X(int64_t, frame_dim, 151)                                 \
+  X(int64_t, window, 120) /* L */                            \
+  X(int64_t, music_dim, 35)                                  \
+  X(int64_t, dancers, 5) /* C */                             \
+  X(int64_t, max_dancers, 10)                                \
+  X(int64_t, latent_dim, 512) /* Multi-Dancer Transformer */ \
+  X(int64_t, layers, 8)                                      \
+  X(int64_t, heads, 8)                                       \
+  X(int64_t, ff_dim, 1024)                                   \
+  X(int64_t, music_encoder_layers, 2)                        \
+  X(double, dropout, 0.1)                                    \
+  X(FusionMode, fusion, FusionMode::kPaper)                  \
+  X(bool, use_fusion_projection, true)                       \
+  X(int64_t, fusion_hidden, 1024)                            \
+  X(bool, use_footwork_adaptor, true)                        \
+  X(int64_t, csl_layers, 3)         /* W */                  \
+  X(int64_t, csl_dim, 128)          /* d_csl */              \
+  X(int64_t, context_dim, 512)      /* d_ctx */              \
+  X(int64_t, diffusion_steps, 1000) /* T */                  \
+  X(double, music_drop_prob, 0.25)                           \
+  X(bool, one_stage_baseline, false)                         \
+  X(double, weight_simple, 0.636)                            \
+  X(double, weight_velocity, 2.964)                          \
+  X(double, weight_rfk, 0.646)                               \
+  X(double, weight_contact, 10.942)
+
 struct TcdiffConfig {
-  // Data.
-  int64_t frame_dim = 151;    // the per-dancer frame vector (motion/representation.h)
-  int64_t window = 120;       // L, motion frames per sample (the official code uses 150)
-  int64_t music_dim = 35;     // 35 for the paper's features, 876 for the official 438-d packed 2:1
-  int64_t dancers = 5;        // C, used by FusionMode::kPaper
-  int64_t max_dancers = 10;   // size of the dancer-identity table (count-agnostic mode)
-
-  // Multi-Dancer Transformer.
-  int64_t latent_dim = 512;
-  int64_t layers = 8;
-  int64_t heads = 8;
-  int64_t ff_dim = 1024;
-  int64_t music_encoder_layers = 2;
-  double dropout = 0.1;
-
-  // Fusion Projection.
-  FusionMode fusion = FusionMode::kPaper;
-  bool use_fusion_projection = true;  // ablation switch (Table 3)
-  int64_t fusion_hidden = 1024;
-
-  // Footwork Adaptor: a linear layer and W ConcatSquashLinear layers.
-  bool use_footwork_adaptor = true;  // ablation switch (Table 3)
-  int64_t csl_layers = 3;            // W
-  int64_t csl_dim = 128;             // d_csl
-  int64_t context_dim = 512;         // d_ctx
-
-  // Diffusion.
-  int64_t diffusion_steps = 1000;  // T, cosine schedule, x0 prediction
-  double music_drop_prob = 0.25;   // classifier-free guidance training (sampling: generate::GenerateOptions)
-  bool one_stage_baseline = false;  // EDGE-style: the trajectory is noised and denoised too
-
-  // Loss weights (EDGE's, which the official code uses).
-  double weight_simple = 0.636;
-  double weight_velocity = 2.964;
-  double weight_rfk = 0.646;
-  double weight_contact = 10.942;
+  TROUPE_TCDIFF_CONFIG_FIELDS(TROUPE_CONFIG_MEMBER)
 
   int64_t head_dim() const { return latent_dim / heads; }
 };
+
+TROUPE_CONFIG_VISITOR(TcdiffConfig, TROUPE_TCDIFF_CONFIG_FIELDS)
 
 // Named presets: "paper" (the defaults above), "small" (d 128, 4 layers) and "tiny" (for tests
 // and CPU experiments). Throws troupe::Error for an unknown name.

@@ -140,7 +140,7 @@ TEST(DbnTraining, TinyConfigOverfitsOneClip) {
   const DbnWindow batch{torch::cat(x), torch::cat(m), torch::cat(y)};
 
   DanceBeatNavigator model(config);
-  auto optimizer = make_optimizer(model);
+  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(2e-3));
   const double initial = dbn_loss(model, batch).total.item<double>();
   double loss = initial;
   const auto start = std::chrono::steady_clock::now();
