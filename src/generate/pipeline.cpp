@@ -13,6 +13,7 @@
 #include "diffusion/trajectory_diffusion.h"
 #include "model/dancer_mask.h"
 #include "model/dbn/generate.h"
+#include "motion/blocks.h"
 #include "motion/foot_lock.h"
 #include "motion/representation.h"
 #include "motion/skeleton.h"
@@ -254,7 +255,10 @@ Dance generate_dance(const audio::Audio& song, const std::string& source, Models
   dance.seconds["motion"] = seconds_since(start);
 
   const motion::Normalizer& normalizer = models.motion.data.normalizer;
-  auto metric = normalizer.unnormalize(normalized.to(torch::kFloat64));
+  const auto rows = normalized.reshape({-1, motion::kFrameDim});
+  auto metric = motion::in_frame_blocks(rows.size(0), [&](int64_t begin, int64_t count) {
+                  return normalizer.unnormalize(rows.narrow(0, begin, count).to(torch::kFloat64));
+                }).view(normalized.sizes());
   if (options.start_pose) {  // the start pose comes back as given, even outside the training range
     const int64_t count = kStartPoseEnd - kStartPoseBegin;
     metric.narrow(1, 0, 1).narrow(-1, kStartPoseBegin, count).copy_(

@@ -70,7 +70,7 @@ json dance_report(const Dance& dance, const ReportContext& context) {
   return {{"song", context.song},
           {"model", context.model_id},
           {"seed", context.seed},
-          {"sampling", {{"steps", context.sampling_steps}, {"guidance_weight", context.guidance_weight}}},
+          {"sampling", {{"steps", context.sampling_steps}, {"guidance_weight", context.guidance_weight}, {"eta", context.eta}}},
           {"dancers", dance.poses.size(0)},
           {"frames", dance.frames()},
           {"fps", kFps},

@@ -20,6 +20,7 @@ struct ReportContext {
   std::map<std::string, double> seconds;  // wall time per stage, including the pipeline's
   int64_t sampling_steps = 0;             // DDIM steps per window
   double guidance_weight = 0;             // classifier-free guidance
+  double eta = 1;                         // DDIM's noise
 };
 
 nlohmann::json dance_report(const Dance& dance, const ReportContext& context);

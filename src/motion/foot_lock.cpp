@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "motion/blocks.h"
 #include "motion/rotations.h"
 #include "motion/skeleton.h"
 
@@ -209,7 +210,10 @@ torch::Tensor lock_feet(const torch::Tensor& poses, const torch::Tensor& trans, 
   const auto contact = contacts.to(torch::kFloat64);
   for (int64_t d = 0; d < poses.size(0); ++d) {
     auto dancer = locked[d];
-    const WorldTransforms world = world_transforms(smpl_skeleton(), axis_angle_to_matrix(dancer), root[d]);
+    const auto rotations = in_frame_blocks(dancer.size(0), [&](int64_t begin, int64_t count) {
+      return axis_angle_to_matrix(dancer.narrow(0, begin, count));
+    });
+    const WorldTransforms world = world_transforms(smpl_skeleton(), rotations, root[d]);
     for (const Leg& leg : kLegs) lock_leg(dancer, world, leg, contact[d], options);
   }
   return locked;

@@ -1,5 +1,6 @@
 #include "motion/representation.h"
 
+#include "motion/blocks.h"
 #include "motion/contacts.h"
 #include "motion/rotations.h"
 #include "motion/skeleton.h"
@@ -20,12 +21,14 @@ torch::Tensor encode_motion(const SmplMotion& zup) {
 
 DecodedMotion decode_motion(const torch::Tensor& frames) {
   TORCH_CHECK(frames.size(-1) == kFrameDim, "decode_motion: last dimension must be 151, got ", frames.sizes());
+  const auto rot6d = frames.index({Ellipsis, Slice(kRot6dBegin, kRot6dEnd)}).reshape({-1, kSmplJoints, 6});
   auto shape = frames.sizes().vec();
   shape.back() = kSmplJoints;
-  shape.push_back(6);
-  const auto rot6d = frames.index({Ellipsis, Slice(kRot6dBegin, kRot6dEnd)}).reshape(shape);
+  shape.push_back(3);
   DecodedMotion out;
-  out.motion.poses = matrix_to_axis_angle(rot6d_to_matrix(rot6d));
+  out.motion.poses = in_frame_blocks(rot6d.size(0), [&](int64_t begin, int64_t count) {
+                       return matrix_to_axis_angle(rot6d_to_matrix(rot6d.narrow(0, begin, count)));
+                     }).reshape(shape);
   out.motion.trans = frames.index({Ellipsis, Slice(kRootBegin, kRootEnd)});
   out.contacts = frames.index({Ellipsis, Slice(kContactsBegin, kContactsEnd)});
   return out;

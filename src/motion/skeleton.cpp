@@ -1,5 +1,6 @@
 #include "motion/skeleton.h"
 
+#include "motion/blocks.h"
 #include "motion/rotations.h"
 
 namespace troupe::motion {
@@ -76,7 +77,14 @@ torch::Tensor forward_kinematics(const Skeleton& skeleton, const torch::Tensor& 
 
 torch::Tensor forward_kinematics_axis_angle(const Skeleton& skeleton, const torch::Tensor& axis_angle,
                                             const torch::Tensor& root_positions) {
-  return forward_kinematics(skeleton, axis_angle_to_matrix(axis_angle), root_positions);
+  const auto rotations = axis_angle.reshape({-1, axis_angle.size(-2), 3});
+  const auto roots = root_positions.reshape({-1, 3});
+  TORCH_CHECK(rotations.size(0) == roots.size(0), "forward_kinematics: ", axis_angle.sizes(), " rotations for ",
+              root_positions.sizes(), " roots");
+  return in_frame_blocks(rotations.size(0), [&](int64_t begin, int64_t count) {
+           return forward_kinematics(skeleton, axis_angle_to_matrix(rotations.narrow(0, begin, count)),
+                                     roots.narrow(0, begin, count));
+         }).reshape(axis_angle.sizes());
 }
 
 torch::Tensor forward_kinematics_rot6d(const Skeleton& skeleton, const torch::Tensor& rot6d,

@@ -374,6 +374,14 @@ TEST(Cli, TrainPackAndGenerateWithOnesOwnModel) {
   EXPECT_EQ(nlohmann::json::parse(r.output)["sampling"]["guidance_weight"].get<double>(), 0.5);
   EXPECT_NE(troupe::read_npz(in("dance/motion.npz")).array("poses").data,
             troupe::read_npz(in("dance-w05/motion.npz")).array("poses").data);
+  // DDIM without its posterior noise: recorded, and another dance.
+  EXPECT_EQ(report["sampling"]["eta"].get<double>(), 1.0);
+  r = run_troupe("--quiet --threads 1 generate " + song + " --dancers 2 --steps 2 --eta 0 --no-blend --model " +
+                 in("model") + " --out " + in("dance-eta0") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["sampling"]["eta"].get<double>(), 0.0);
+  EXPECT_NE(troupe::read_npz(in("dance/motion.npz")).array("poses").data,
+            troupe::read_npz(in("dance-eta0/motion.npz")).array("poses").data);
   // The paper's fixed-count Fusion Projection, trained on the train split's one group (2 dancers).
   r = run_troupe("generate " + song + " --dancers 3 --model " + in("model") + " --out " + in("dance3"));
   EXPECT_EQ(r.exit_code, 1) << r.output;

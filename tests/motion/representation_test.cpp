@@ -4,8 +4,10 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "motion/blocks.h"
 #include "motion/normalizer.h"
 #include "motion/rotations.h"
+#include "motion/skeleton.h"
 #include "test_util.h"
 
 namespace troupe::motion {
@@ -45,6 +47,15 @@ TEST(Representation, DecodeOrthonormalizesNoisy6d) {
   const auto noisy = x + 0.05 * torch::randn_like(x);
   const auto R = axis_angle_to_matrix(decode_motion(noisy).motion.poses);
   expect_close(torch::matmul(R, R.transpose(-1, -2)), torch::eye(3, torch::kFloat64).expand_as(R), 1e-9);
+}
+
+// A song's worth of frames is decoded a block at a time (motion/blocks.h): the same poses as
+// converting every frame at once, across block boundaries and in the last, partial block.
+TEST(Representation, LongMotionsDecodeAsIfAllAtOnce) {
+  const auto x = encode_motion(random_motion(2, kFrameBlock + 700, 5));  // 2 dancers: 3 blocks
+  const auto rot6d = x.index({"...", Slice(kRot6dBegin, kRot6dEnd)}).reshape({2, kFrameBlock + 700, kSmplJoints, 6});
+  expect_close(decode_motion(x).motion.poses, matrix_to_axis_angle(rot6d_to_matrix(rot6d)), 1e-12, "poses");
+  EXPECT_EQ(decode_motion(x.narrow(1, 0, 0)).motion.poses.sizes(), torch::IntArrayRef({2, 0, kSmplJoints, 3}));
 }
 
 TEST(Normalizer, MapsTrainingRangeToMinusOneOneAndInverts) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "motion/blocks.h"
 #include "motion/contacts.h"
 #include "motion/rotations.h"
 #include "motion/up_axis.h"
@@ -34,6 +35,17 @@ TEST(Skeleton, ZeroPoseGivesTheRestSkeleton) {
       for (int c = 0; c < 3; ++c) expected[c] += offsets[k][c];
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(joints[j][c].item<double>(), expected[c], 1e-12) << "joint " << j;
   }
+}
+
+// Forward kinematics of a song's worth of frames runs a block at a time (motion/blocks.h), with
+// the joints of converting every frame at once, batch shape kept.
+TEST(Skeleton, LongMotionsGiveTheJointsOfAllFramesAtOnce) {
+  torch::manual_seed(3);
+  const auto poses = 1.5 * torch::randn({3, kFrameBlock / 2 + 11, 24, 3}, torch::kFloat64);  // 1.5 blocks
+  const auto trans = torch::randn({3, kFrameBlock / 2 + 11, 3}, torch::kFloat64);
+  const auto& s = smpl_skeleton();
+  expect_close(forward_kinematics_axis_angle(s, poses, trans), forward_kinematics(s, axis_angle_to_matrix(poses), trans),
+               1e-12, "joints");
 }
 
 TEST(Skeleton, TwoJointChainMatchesHandComputation) {

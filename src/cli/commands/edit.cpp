@@ -49,6 +49,7 @@ generate::EditRequest edit_request(const Options& opt, const nlohmann::json& rep
   const auto old_sampling = report.value("sampling", nlohmann::json::object());
   sampling.sampling_steps = opt.steps > 0 ? opt.steps : old_sampling.value("steps", sampling.sampling_steps);
   sampling.guidance_weight = old_sampling.value("guidance_weight", sampling.guidance_weight);
+  sampling.eta = old_sampling.value("eta", sampling.eta);
   sampling.foot_lock = !opt.no_foot_lock;
   sampling.device = device;
   return request;
@@ -126,6 +127,7 @@ void run(const Options& opt, const GlobalOptions& global) {
   const auto old_sampling = folder.report.value("sampling", nlohmann::json::object());
   context.sampling_steps = opt.steps > 0 ? opt.steps : old_sampling.value("steps", context.sampling_steps);
   context.guidance_weight = old_sampling.value("guidance_weight", context.guidance_weight);
+  context.eta = old_sampling.value("eta", context.eta);
   for (const double t : outcome.grid.beat_times)
     context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
   context.seconds["edit"] = std::chrono::duration<double>(Clock::now() - start).count();

@@ -78,6 +78,7 @@ void run(const audio::Audio& song, const std::string& source, Options& opt, cons
   generate::ReportContext context{models.id, source, opt.generate.seed, opt.generate.floor_limits.min_distance, {}, seconds};
   context.sampling_steps = opt.generate.sampling_steps;
   context.guidance_weight = opt.generate.guidance_weight;
+  context.eta = opt.generate.eta;
   for (const double t : grid.beat_times) context.beat_frames.push_back(static_cast<int64_t>(std::lround(t * generate::kFps)));
   start = Clock::now();
   nlohmann::json report = generate::dance_report(dance, context);
@@ -99,6 +100,10 @@ void add_common_options(CLI::App* cmd, const std::shared_ptr<Options>& opt) {
   cmd->add_option("--guidance", opt->generate.guidance_weight,
                   "Classifier-free guidance weight: 1 follows the music as trained, more follows it harder")
       ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--eta", opt->generate.eta,
+                  "DDIM's noise: 1 (the official sampler) adds DDPM's posterior noise each step, 0 none")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--precision", opt->generate.precision,
                   "The motion model's number format while sampling: fp32 (default) or bf16 (faster on CPUs with "
