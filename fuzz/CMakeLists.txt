@@ -1,4 +1,4 @@
-# libFuzzer harnesses, one per parser of untrusted input (docs/reliability.md). Built only with
+# libFuzzer harnesses, one per parser of untrusted input (docs/fuzzing.md). Built only with
 # -DTROUPE_BUILD_FUZZ=ON by clang, with every target compiled for ASan + UBSan + fuzzer coverage:
 # scripts/fuzz.sh configures build-fuzz/ that way, builds these and runs them.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

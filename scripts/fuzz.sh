@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes every parser of untrusted input (fuzz/, docs/reliability.md) with libFuzzer under
+# Fuzzes every parser of untrusted input (fuzz/, docs/fuzzing.md) with libFuzzer under
 # AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer:
 #   bash scripts/fuzz.sh [SECONDS] [HARNESS...]   SECONDS per harness (default 60), all harnesses
 #   bash scripts/fuzz.sh 0                        only replay the saved regression inputs
@@ -14,7 +14,7 @@ seconds="${1:-60}"
 shift || true
 harnesses=("$@")
 # checkpoint last: it replays a finding in libtorch's archive reader that is still open
-# (docs/reliability.md).
+# (docs/fuzzing.md).
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz model_json checkpoint)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
