@@ -56,15 +56,16 @@ void write_config(torch::serialize::OutputArchive& archive, const std::string& p
   });
 }
 
-// The inverse of write_config; a missing field throws (c10::Error, turned into troupe::Error
-// by load_checkpoint). The caller validates the values.
+// The inverse of write_config. A field the archive lacks keeps its default: the file was saved
+// before the field existed, and a new field's default is what the code did without it. The
+// caller validates the values.
 template <class Config>
 Config read_config(torch::serialize::InputArchive& archive, const std::string& prefix) {
   Config config;
   visit_config_fields(config, [&](const char* name, auto& field) {
     using Field = std::decay_t<decltype(field)>;
     torch::Tensor value;
-    archive.read(prefix + name, value);
+    if (!archive.try_read(prefix + name, value)) return;
     if constexpr (std::is_enum_v<Field>) {
       field = static_cast<Field>(value.item<int64_t>());
     } else {

@@ -26,8 +26,9 @@ inline const model::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnChec
 
 // Writes "dbn.config.<field>" for every DbnConfig field and "dbn.weights" (a nested archive).
 void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model);
-// Rebuilds the model from the stored config and loads its weights. A missing key, an invalid
-// config or a weight of the wrong shape throws troupe::Error.
+// Rebuilds the model from the stored config (a field the file lacks keeps its default) and
+// loads its weights. Missing weights, an invalid config or a weight of the wrong shape throw
+// troupe::Error.
 DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive);
 
 void save_dbn(const std::string& path, const DanceBeatNavigator& model);  // atomic

@@ -31,8 +31,9 @@ FusionMode parse_fusion_mode(const std::string& name);
 // Writes "<key>.config.<field>" for every field and "<key>.weights". `key` lets a training run
 // store the live model and its EMA average side by side.
 void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key = "denoiser");
-// Rebuilds the denoiser from the stored config and loads its weights; a missing key, a config
-// that cannot be built or a weight of the wrong shape throws troupe::Error.
+// Rebuilds the denoiser from the stored config (a field the file lacks keeps its default) and
+// loads its weights; missing weights, a config that cannot be built or a weight of the wrong
+// shape throw troupe::Error.
 Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key = "denoiser");
 
 void save_denoiser(const std::string& path, const Denoiser& model);  // atomic

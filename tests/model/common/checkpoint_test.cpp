@@ -111,6 +111,29 @@ TEST(DenoiserCheckpoint, WeightsOfAnotherShapeAreRefused) {
   EXPECT_NE(message.find("weights do not match"), std::string::npos) << message;
 }
 
+// A field added after a file was saved is one line in the config's field list: the older file
+// lacks its key and loads with the field's default.
+TEST(ConfigRead, AFieldAnOlderFileLacksTakesItsDefault) {
+  auto saved = dbn::DbnConfig::tiny();
+  saved.savgol_order = 1;
+  torch::serialize::OutputArchive out;
+  visit_config_fields(saved, [&](const char* name, const auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (!std::is_enum_v<Field>) {  // distcon_pairs and savgol_order play the newer fields
+      if (std::string(name) != "savgol_order") out.write(std::string("dbn.config.") + name, torch::tensor(field));
+    }
+  });
+  std::stringstream bytes;
+  out.save_to(bytes);
+  torch::serialize::InputArchive in;
+  in.load_from(bytes);
+  const auto loaded = read_config<dbn::DbnConfig>(in, "dbn.config.");
+  EXPECT_EQ(loaded.savgol_order, dbn::DbnConfig{}.savgol_order);
+  EXPECT_EQ(loaded.distcon_pairs, dbn::DbnConfig{}.distcon_pairs);
+  EXPECT_EQ(loaded.hidden, saved.hidden);  // the fields it has are read
+  EXPECT_EQ(loaded.window, saved.window);
+}
+
 TEST(ConfigValues, NameTheFirstDifferingField) {
   auto a = dbn::DbnConfig::tiny(), b = a;
   EXPECT_EQ(config_difference(config_values(a), config_values(b)), "");
