@@ -1,5 +1,7 @@
 #include "model/common/checkpoint.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -75,6 +77,33 @@ void write_weights(torch::serialize::OutputArchive& archive, const std::string& 
   torch::serialize::OutputArchive weights;
   module.save(weights);
   archive.write(key, weights);
+}
+
+int64_t stored_weight_count(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::serialize::InputArchive weights;
+  archive.read(key, weights);
+  std::function<int64_t(torch::serialize::InputArchive&)> count = [&](torch::serialize::InputArchive& module) {
+    int64_t values = 0;
+    for (const std::string& name : module.keys()) {
+      torch::Tensor tensor;
+      torch::serialize::InputArchive child;
+      if (module.try_read(name, tensor)) {
+        values += tensor.numel();
+      } else if (module.try_read(name, child)) {
+        values += count(child);
+      }
+    }
+    return values;
+  };
+  return count(weights);
+}
+
+void check_weights_present(double needed, int64_t stored, const std::string& what) {
+  if (needed <= static_cast<double>(stored)) return;
+  std::ostringstream problem;
+  problem << what << ": its config needs at least " << std::llround(std::min(needed, 1e18)) << " weights, the file holds "
+          << stored;
+  throw Error(problem.str());
 }
 
 void read_weights(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& module,

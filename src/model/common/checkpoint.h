@@ -115,6 +115,15 @@ nlohmann::json config_json(const Config& config) {
   return j;
 }
 
+// How many values (parameters and buffers) the weights under `key` hold, read from the file
+// before any network is built.
+int64_t stored_weight_count(torch::serialize::InputArchive& archive, const std::string& key);
+// A config is checked against the file before its network is built: a crafted one (a width of
+// a million) would otherwise allocate gigabytes, or be killed for memory, before its weights are
+// found missing. `needed` is a lower bound on the config's weight count; throws Error naming
+// `what` when the file holds fewer.
+void check_weights_present(double needed, int64_t stored, const std::string& what);
+
 // The module's weights (parameters and buffers) as a nested archive under `key`.
 void write_weights(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module);
 // Loads them into a module built from the stored config. Archive reads replace tensors

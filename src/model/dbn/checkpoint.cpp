@@ -19,6 +19,8 @@ DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive) {
   try {
     const auto config = model::read_config<DbnConfig>(archive, kConfigPrefix);
     config.validate();
+    model::check_weights_present(config.min_weight_count(), model::stored_weight_count(archive, kWeights),
+                                 "DBN checkpoint");
     DanceBeatNavigator model(config);
     model::read_weights(archive, kWeights, *model, "DBN checkpoint");
     return model;

@@ -23,8 +23,17 @@ void DbnConfig::validate() const {
   require(lambda_velocity >= 0.0 && lambda_distcon >= 0.0, "loss weights must be >= 0");
   require(distcon_pairs == DistConPairs::kAll || distcon_pairs == DistConPairs::kAdjacent,
           "distcon_pairs must be all (0) or adjacent (1)");
-  require(savgol_window >= 1 && savgol_window % 2 == 1, "savgol_window must be odd");
+  require(savgol_window >= 1 && savgol_window % 2 == 1 && savgol_window <= 999, "savgol_window must be odd, at most 999");
   require(savgol_order >= 0 && savgol_order < savgol_window, "savgol_order must be in 0..savgol_window-1");
+}
+
+double DbnConfig::min_weight_count() const {
+  const double h = static_cast<double>(hidden), m = static_cast<double>(music_hidden);
+  const double lstm = static_cast<double>(lstm_layers) * 4 * h * h;  // the recurrent matrices alone
+  const double music = static_cast<double>(music_dim) * m + m * m + m * h;
+  const double block = 4 * h * h + static_cast<double>(heads * window) + 2 * static_cast<double>(mlp_ratio) * h * h;
+  const double decoder = 4 * h * h + 4 * h * h + 2 * h * h + 2 * h;
+  return lstm + music + static_cast<double>(max_dancers) * h + static_cast<double>(blocks) * block + decoder;
 }
 
 DbnConfig DbnConfig::paper() { return DbnConfig{}; }

@@ -52,6 +52,10 @@ struct DbnConfig {
   int64_t head_dim() const { return hidden / heads; }
   // Throws troupe::Error naming the first inconsistent field.
   void validate() const;
+  // A lower bound on the network's weight count (its weight matrices, the lag biases and the
+  // identity table; biases and norms left out), computed without building it. In double: a
+  // crafted config's count may pass int64.
+  double min_weight_count() const;
 
   // "paper": the defaults above (8 heads, hidden 64, M = 6, a 3-layer LSTM);
   // "small": a CPU-trainable model (W 60, step 15, hidden 32, 3 blocks of 4 heads);

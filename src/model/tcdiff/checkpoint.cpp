@@ -5,6 +5,8 @@
 namespace troupe::tcdiff {
 namespace {
 
+constexpr int64_t kMaxDiffusionSteps = 100000, kMaxWindow = 100000;
+
 void require(bool ok, const std::string& problem) {
   if (!ok) throw Error("denoiser checkpoint: " + problem);
 }
@@ -17,6 +19,9 @@ void check_stored_config(const TcdiffConfig& c) {
   require(c.frame_dim >= 1 && c.music_dim >= 1 && c.dancers >= 1 && c.max_dancers >= c.dancers,
           "frame_dim, music_dim and dancers must be >= 1, max_dancers >= dancers");
   require(c.layers >= 1 && c.ff_dim >= 1 && c.diffusion_steps >= 1, "layers, ff_dim and diffusion_steps must be >= 1");
+  // Sizes no weight bounds (min_weight_count bounds the rest against the file).
+  require(c.diffusion_steps <= kMaxDiffusionSteps && c.window <= kMaxWindow,
+          "diffusion_steps and window must be at most 100000");
 }
 
 }  // namespace
@@ -38,6 +43,8 @@ Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::strin
   try {
     const auto config = model::read_config<TcdiffConfig>(archive, key + ".config.");
     check_stored_config(config);
+    model::check_weights_present(min_weight_count(config), model::stored_weight_count(archive, key + ".weights"),
+                                 "denoiser checkpoint");
     Denoiser model(config);
     model::read_weights(archive, key + ".weights", *model, "denoiser checkpoint");
     return model;

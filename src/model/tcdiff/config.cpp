@@ -4,6 +4,28 @@
 
 namespace troupe::tcdiff {
 
+double min_weight_count(const TcdiffConfig& c) {
+  const auto n = [](int64_t v) { return static_cast<double>(v); };
+  const double d = n(c.latent_dim), ff = n(c.ff_dim), frame = n(c.frame_dim);
+  const double attention = 4 * d * d, feed_forward = 2 * d * ff, film = 2 * d * d;
+  double count = 2 * frame * d + n(c.max_dancers) * d;                              // in and out, identity
+  count += n(c.music_dim) * d + d * d + n(c.music_encoder_layers) * (attention + feed_forward) + 2 * d * d;
+  count += 4 * d * d + 4 * d * d + 8 * d * d;                                        // time MLP and its two heads
+  count += n(c.layers) * (2 * attention + feed_forward + 3 * film);                  // decoder blocks
+  if (c.use_fusion_projection) {
+    const double h = n(c.fusion_hidden);
+    const double in = c.fusion == FusionMode::kPaper ? n(c.dancers) * d : 2 * d;
+    const double out = c.fusion == FusionMode::kPaper ? n(c.dancers) * d : d;
+    count += in * h + h * h + h * out;
+  }
+  if (c.use_footwork_adaptor) {
+    const double csl = n(c.csl_dim), context = n(c.context_dim);
+    count += 2 * d + 3 * d * context + frame * csl;
+    for (int64_t i = 0; i < c.csl_layers; ++i) count += (i + 1 == c.csl_layers ? frame : csl) * (csl + 2 * context);
+  }
+  return count;
+}
+
 TcdiffConfig tcdiff_preset(const std::string& name) {
   TcdiffConfig c;
   if (name == "paper") return c;

@@ -62,6 +62,11 @@ struct TcdiffConfig {
 
 TROUPE_CONFIG_VISITOR(TcdiffConfig, TROUPE_TCDIFF_CONFIG_FIELDS)
 
+// A lower bound on a denoiser's weight count (its weight matrices and embedding tables; biases,
+// norms and null tokens left out), computed without building it. In double: a crafted config's
+// count may pass int64.
+double min_weight_count(const TcdiffConfig& config);
+
 // Named presets: "paper" (the defaults above), "small" (d 128, 4 layers) and "tiny" (for tests
 // and CPU experiments). Throws troupe::Error for an unknown name.
 TcdiffConfig tcdiff_preset(const std::string& name);

@@ -95,20 +95,66 @@ TEST(DenoiserCheckpoint, RoundTripRestoresConfigFusionModeAndWeights) {
   fs::remove(path);
 }
 
-TEST(DenoiserCheckpoint, WeightsOfAnotherShapeAreRefused) {
-  const auto stored = tiny_count_agnostic();
-  auto narrower = stored;
-  narrower.latent_dim = 16;
-  narrower.context_dim = 16;
+// Parameters and buffers: what write_weights stores.
+int64_t parameter_count(const torch::nn::Module& module) {
+  int64_t values = 0;
+  for (const auto& p : module.parameters()) values += p.numel();
+  for (const auto& b : module.buffers()) values += b.numel();
+  return values;
+}
+
+// A stored config and the weights of another config as one archive.
+std::string error_loading(const tcdiff::TcdiffConfig& stored, const tcdiff::TcdiffConfig& weights_of) {
   torch::serialize::OutputArchive out;
   model::write_config(out, "denoiser.config.", stored);
-  model::write_weights(out, "denoiser.weights", *tcdiff::Denoiser(narrower));
+  model::write_weights(out, "denoiser.weights", *tcdiff::Denoiser(weights_of));
   std::stringstream bytes;
   out.save_to(bytes);
   torch::serialize::InputArchive in;
   in.load_from(bytes);
-  const auto message = error_of([&] { tcdiff::load_denoiser(in); });
+  return error_of([&] { tcdiff::load_denoiser(in); });
+}
+
+TEST(DenoiserCheckpoint, WeightsOfAnotherShapeAreRefused) {
+  const auto stored = tiny_count_agnostic();
+  auto wider = stored;  // more weights than the config needs, in other shapes
+  wider.ff_dim *= 2;
+  const auto message = error_loading(stored, wider);
   EXPECT_NE(message.find("weights do not match"), std::string::npos) << message;
+}
+
+// A crafted config is refused before its network is built: with a width of 2^20 building it
+// would allocate terabytes.
+TEST(DenoiserCheckpoint, AConfigNeedingMoreWeightsThanTheFileHoldsIsRefusedBeforeBuilding) {
+  const auto weights_of = tiny_count_agnostic();
+  auto crafted = weights_of;
+  crafted.latent_dim = int64_t{1} << 20;
+  const auto message = error_loading(crafted, weights_of);
+  EXPECT_NE(message.find("denoiser checkpoint: its config needs at least"), std::string::npos) << message;
+  EXPECT_NE(message.find("weights, the file holds " + std::to_string(parameter_count(*tcdiff::Denoiser(weights_of)))),
+            std::string::npos)
+      << message;
+}
+
+// The bound the check uses is a lower bound: every preset, fusion mode and ablation builds at
+// least as many weights (so no real file is refused), and the bound is close (within 5 %).
+TEST(MinWeightCount, BoundsEveryPresetFromBelow) {
+  for (const std::string preset : {"tiny", "small", "paper"}) {
+    for (const auto fusion : {tcdiff::FusionMode::kPaper, tcdiff::FusionMode::kCountAgnostic}) {
+      for (const bool ablate : {false, true}) {
+        auto c = tcdiff::tcdiff_preset(preset);
+        c.fusion = fusion;
+        c.use_footwork_adaptor = c.use_fusion_projection = !ablate;
+        const double built = static_cast<double>(parameter_count(*tcdiff::Denoiser(c)));
+        EXPECT_LE(tcdiff::min_weight_count(c), built) << preset;
+        if (preset != "tiny") EXPECT_GE(tcdiff::min_weight_count(c), 0.95 * built) << preset;
+      }
+    }
+    const auto d = dbn::DbnConfig::preset(preset);
+    const double built = static_cast<double>(parameter_count(*dbn::DanceBeatNavigator(d)));
+    EXPECT_LE(d.min_weight_count(), built) << preset;
+    if (preset != "tiny") EXPECT_GE(d.min_weight_count(), 0.9 * built) << preset;
+  }
 }
 
 // A field added after a file was saved is one line in the config's field list: the older file
