@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -195,6 +196,28 @@ Npz read_npz(const std::string& path, size_t max_bytes) {
     fail_file(path, "out of memory reading its arrays (" + std::to_string(max_bytes - budget) + " bytes read)");
   }
   return npz;
+}
+
+void check_zip_integrity(const std::string& path, size_t max_bytes) {
+  int code = 0;
+  ZipArchive zip(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code));
+  if (!zip) fail_file(path, "not a readable archive: " + zip_error_text(code));
+  std::vector<char> chunk(kReadChunk);
+  size_t total = 0;
+  const zip_int64_t count = zip_get_num_entries(zip.get(), 0);
+  for (zip_int64_t i = 0; i < count; ++i) {
+    ZipMember member(zip_fopen_index(zip.get(), static_cast<zip_uint64_t>(i), 0));
+    const char* name = zip_get_name(zip.get(), static_cast<zip_uint64_t>(i), 0);
+    const std::string what = "archive member " + quote(name ? name : "?");
+    if (!member) fail_file(path, what + " does not open: " + zip_strerror(zip.get()));
+    for (;;) {
+      const zip_int64_t got = zip_fread(member.get(), chunk.data(), chunk.size());
+      if (got < 0) fail_file(path, what + " is corrupt: " + zip_file_strerror(member.get()));
+      if (got == 0) break;
+      total += static_cast<size_t>(got);
+      if (total > max_bytes) fail_file(path, "archive holds more than " + std::to_string(max_bytes) + " bytes");
+    }
+  }
 }
 
 void NpzWriter::add_npy(const std::string& name, std::string npy) {

@@ -33,6 +33,12 @@ constexpr size_t kNpzMaxBytes = size_t{1} << 30;
 // array data (checked against each member's header before it is inflated) or memory running out.
 Npz read_npz(const std::string& path, size_t max_bytes = kNpzMaxBytes);
 
+// Reads every member of the zip archive at `path` to its end, so that libzip checks each
+// member's CRC-32. Throws Error naming the file when the archive does not open, a member does not
+// read back whole, or the members hold more than `max_bytes`. For archives handed to a reader
+// that trusts them: libtorch's checkpoint loader crashes on some corrupt ones.
+void check_zip_integrity(const std::string& path, size_t max_bytes);
+
 // Collects members, then writes an uncompressed archive that np.load reads.
 class NpzWriter {
  public:

@@ -157,6 +157,31 @@ TEST(NpzRead, BrokenFilesAreErrorsNamingTheFile) {
   std::filesystem::remove(path);
 }
 
+// A libtorch checkpoint is a zip of stored (uncompressed) members: a flipped byte in a tensor
+// inflates fine, and only its CRC-32 tells.
+TEST(ZipIntegrity, EveryMembersChecksumIsVerified) {
+  const std::string model = std::string(TROUPE_TEST_DATA) + "/../../models/troupe-synth-v3/dbn.pt";
+  EXPECT_NO_THROW(check_zip_integrity(model, size_t{1} << 30));
+  const auto message_of = [](const std::string& path, size_t max_bytes) {
+    try {
+      check_zip_integrity(path, max_bytes);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message_of(model, 1000).find("archive holds more than 1000 bytes"), std::string::npos);
+  std::string flipped = read_bytes(model);
+  flipped[flipped.size() / 2] ^= 0x10;
+  const std::string path = temp_path("flipped.pt");
+  std::ofstream(path, std::ios::binary) << flipped;
+  const std::string message = message_of(path, size_t{1} << 30);
+  EXPECT_NE(message.find(path + ": archive member \""), std::string::npos) << message;
+  EXPECT_NE(message.find("is corrupt"), std::string::npos) << message;
+  EXPECT_NE(message_of("/nonexistent/x.pt", 1000).find("/nonexistent/x.pt: not a readable archive"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
 TEST(NpzRead, MissingMembersAreErrorsNamingThem) {
   const Npz npz = read_npz(fixture("npz/motion_savez.npz"));
   try {

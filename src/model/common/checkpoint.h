@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/input.h"
+#include "core/npz.h"
 
 namespace troupe::model {
 
@@ -135,12 +136,19 @@ void read_weights(torch::serialize::InputArchive& archive, const std::string& ke
 void save_checkpoint(const std::string& path, const CheckpointFormat& format,
                      const std::function<void(torch::serialize::OutputArchive&)>& fill);
 
+// The most a checkpoint's archive may hold: a paper-size run with its optimizer state is < 1 GB.
+constexpr size_t kMaxCheckpointBytes = size_t{16} << 30;
+
 // Opens `path`, checks its format and returns read(archive). Every failure (unreadable file,
 // wrong format or version, missing key, bad value) throws Error "<path>: <problem>".
 template <class Read>
 auto load_checkpoint(const std::string& path, const CheckpointFormat& format, Read&& read) {
   torch::serialize::InputArchive archive;
   try {
+    // libtorch's reader trusts the archive: a flipped bit in a TorchScript record crashed it
+    // (SIGSEGV in its type parser, found by fuzz_checkpoint), so every member's CRC-32 is
+    // checked first.
+    check_zip_integrity(path, kMaxCheckpointBytes);
     archive.load_from(path, torch::kCPU);  // whatever device wrote it; trainers move what they load
   } catch (const std::exception&) {  // c10::Error, and what libtorch's readers throw of their own
     fail_file(path, "not a readable checkpoint (missing, truncated or corrupt)");

@@ -71,14 +71,17 @@ TEST(CheckpointFormat, TruncatedAndMissingFilesAreNotReadableCheckpoints) {
   EXPECT_NE(message.find("not a readable checkpoint"), std::string::npos) << message;
 }
 
-// A fuzzer's find (fuzz/regressions/checkpoint): a model file whose stored code is corrupt fails
-// inside libtorch's own reader with an exception of its own, which must still end as our error.
+// The fuzzer's finds (fuzz/regressions/checkpoint): model files whose stored TorchScript code is
+// corrupt. One made libtorch's reader throw an exception of its own; the other (three flipped
+// bits) crashed its type parser with SIGSEGV. Both must end as our one-line error.
 TEST(CheckpointFormat, ACorruptArchiveFailsAsAnErrorNamingTheFile) {
-  const std::string path = std::string(TROUPE_TEST_DATA) + "/../../fuzz/regressions/checkpoint/torchscript_code_corrupt_dbn.pt";
-  ASSERT_TRUE(fs::exists(path)) << path;
-  const auto message = error_of([&] { dbn::load_dbn(path); });
-  EXPECT_NE(message.find(path), std::string::npos) << message;
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  for (const char* name : {"torchscript_code_corrupt_dbn.pt", "flipped_bits_crash_torchscript_parser_dbn.pt"}) {
+    const std::string path = std::string(TROUPE_TEST_DATA) + "/../../fuzz/regressions/checkpoint/" + name;
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const auto message = error_of([&] { dbn::load_dbn(path); });
+    EXPECT_NE(message.find(path + ": not a readable checkpoint"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
 }
 
 TEST(DenoiserCheckpoint, RoundTripRestoresConfigFusionModeAndWeights) {
