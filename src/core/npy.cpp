@@ -6,7 +6,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <regex>
+#include <optional>
 #include <sstream>
 #include <type_traits>
 
@@ -23,23 +23,44 @@ size_t NpyArray::size() const {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
-// NumPy's own reader refuses longer headers (np.load's max_header_size). The limit matters here
-// too: std::regex matches recursively, and a 65,000-byte 'descr' overflowed the stack.
+// NumPy's own reader refuses longer headers (np.load's max_header_size).
 constexpr size_t kMaxHeaderLength = 10000;
 constexpr size_t kNotFound = std::numeric_limits<size_t>::max();
+constexpr char kSpace[] = " \t\r\n";
+
+// Where the value of `'key':` starts in the header's dict text, or kNotFound. Scanned by hand:
+// std::regex matches recursively, one stack frame a character, and a header of a few thousand
+// bytes overflowed the stack under AddressSanitizer (65,000 bytes did without it).
+size_t value_of(const std::string& text, const std::string& key) {
+  size_t at = text.find("'" + key + "'");
+  if (at == std::string::npos) return kNotFound;
+  at = text.find_first_not_of(kSpace, at + key.size() + 2);
+  if (at == std::string::npos || text[at] != ':') return kNotFound;
+  at = text.find_first_not_of(kSpace, at + 1);
+  return at == std::string::npos ? kNotFound : at;
+}
+
+// The text from `at`, which must be `open`, up to the next `close` (both left out), if both are there.
+std::optional<std::string> enclosed(const std::string& text, size_t at, char open, char close) {
+  if (at == kNotFound || text[at] != open) return std::nullopt;
+  const size_t end = text.find(close, at + 1);
+  if (end == std::string::npos) return std::nullopt;
+  return text.substr(at + 1, end - at - 1);
+}
 
 NpyHeader parse_header_text(const std::string& text, const std::string& name) {
   NpyHeader h;
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex("'descr'\\s*:\\s*'([^']*)'")))
-    fail_file(name, "npy header has no 'descr'");
-  h.descr = m[1];
-  if (!std::regex_search(text, m, std::regex("'fortran_order'\\s*:\\s*(True|False)")))
+  const auto descr = enclosed(text, value_of(text, "descr"), '\'', '\'');
+  if (!descr) fail_file(name, "npy header has no 'descr'");
+  h.descr = *descr;
+  const size_t order = value_of(text, "fortran_order");
+  const bool is_true = order != kNotFound && text.compare(order, 4, "True") == 0;
+  if (!is_true && (order == kNotFound || text.compare(order, 5, "False") != 0))
     fail_file(name, "npy header has no 'fortran_order'");
-  h.fortran_order = m[1] == "True";
-  if (!std::regex_search(text, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")))
-    fail_file(name, "npy header has no 'shape'");
-  std::stringstream dims(m[1].str());
+  h.fortran_order = is_true;
+  const auto shape = enclosed(text, value_of(text, "shape"), '(', ')');
+  if (!shape) fail_file(name, "npy header has no 'shape'");
+  std::stringstream dims(*shape);
   std::string item;
   while (std::getline(dims, item, ',')) {
     if (item.find_first_not_of(" ") == std::string::npos) continue;
