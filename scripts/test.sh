@@ -25,4 +25,4 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:suppressions=$(pwd)/tests/s
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/sanitize/lsan.supp"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd build-sanitize
-ctest --output-on-failure -j"$(nproc)" -LE not_sanitized
+ctest --output-on-failure -j"$(nproc)"
