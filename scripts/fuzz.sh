@@ -13,8 +13,6 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 harnesses=("$@")
-# checkpoint last: it replays a finding in libtorch's archive reader that is still open
-# (docs/fuzzing.md).
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz model_json checkpoint)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
@@ -43,6 +41,8 @@ seeds() {
 }
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+# The suite's leak suppressions: one known leak inside libtorch, none of ours.
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/sanitize/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 for h in "${harnesses[@]}"; do
   binary="build-fuzz/fuzz/fuzz_$h"

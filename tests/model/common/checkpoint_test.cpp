@@ -72,10 +72,12 @@ TEST(CheckpointFormat, TruncatedAndMissingFilesAreNotReadableCheckpoints) {
 }
 
 // The fuzzer's finds (fuzz/regressions/checkpoint): model files whose stored TorchScript code is
-// corrupt. One made libtorch's reader throw an exception of its own; the other (three flipped
-// bits) crashed its type parser with SIGSEGV. Both must end as our one-line error.
+// corrupt. One made libtorch's reader throw an exception of its own; one (three flipped bits)
+// crashed its type parser with SIGSEGV; one, with valid checksums, makes libtorch leak a block
+// as it refuses it. All must end as our one-line error.
 TEST(CheckpointFormat, ACorruptArchiveFailsAsAnErrorNamingTheFile) {
-  for (const char* name : {"torchscript_code_corrupt_dbn.pt", "flipped_bits_crash_torchscript_parser_dbn.pt"}) {
+  for (const char* name : {"torchscript_code_corrupt_dbn.pt", "flipped_bits_crash_torchscript_parser_dbn.pt",
+                           "libtorch_leak_on_valid_crc_archive.pt"}) {
     const std::string path = std::string(TROUPE_TEST_DATA) + "/../../fuzz/regressions/checkpoint/" + name;
     ASSERT_TRUE(fs::exists(path)) << path;
     const auto message = error_of([&] { dbn::load_dbn(path); });
