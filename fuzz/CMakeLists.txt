@@ -28,6 +28,10 @@ target_link_libraries(fuzz_motion_readers PUBLIC troupe_motion troupe_data)
 troupe_use_torch(fuzz_motion_readers)
 troupe_add_fuzzer(motion LIBS fuzz_motion_readers)
 troupe_add_fuzzer(aioz LIBS fuzz_motion_readers)
-troupe_add_fuzzer(checkpoint LIBS troupe_dbn)
-# model.json's reader alone: the rest of troupe_generate is the networks, which fuzz_checkpoint loads.
+troupe_add_fuzzer(checkpoint LIBS troupe_model_files)
+# Network files: the mutator rezips what it changed (libzip, as troupe_core finds it).
+pkg_check_modules(FUZZ_LIBZIP REQUIRED IMPORTED_TARGET libzip)
+troupe_add_fuzzer(model_file LIBS troupe_model_files PkgConfig::FUZZ_LIBZIP)
+# model.json's reader alone: the rest of troupe_generate is the networks, which fuzz_model_file and
+# fuzz_checkpoint load.
 troupe_add_fuzzer(model_json SOURCES ${PROJECT_SOURCE_DIR}/src/generate/model_description.cpp LIBS troupe_core nlohmann_json::nlohmann_json)

@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz model_json checkpoint)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(pickle npy npz audio plan motion aioz model_json model_file checkpoint)
 shared="${TROUPE_SHARED_DIR:-$(pwd)/../shared}"
 
 export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
@@ -36,7 +36,8 @@ seeds() {
     motion) echo tests/data/npz fuzz/regressions/motion ;;
     aioz) echo tests/data/pickle ;;
     model_json) echo fuzz/seeds/model_json ;;
-    checkpoint) echo models/troupe-synth-v3 ;;  # dbn.pt; motion.pt is past -max_len
+    model_file) echo fuzz/seeds/model_file ;;  # a tiny model's; the bundled denoiser.npz is past -max_len
+    checkpoint) echo fuzz/seeds/checkpoint ;;
   esac
 }
 

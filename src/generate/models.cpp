@@ -4,12 +4,14 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <utility>
+
+#include <spdlog/spdlog.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/input.h"
-#include "model/dbn/checkpoint.h"
-#include "model/tcdiff/checkpoint.h"
+#include "generate/model_files.h"
 #include "model/common/checkpoint.h"
 
 namespace troupe::generate {
@@ -42,38 +44,32 @@ namespace {
 
 constexpr size_t kMaxModelJsonBytes = size_t{1} << 20;  // a few hundred bytes; a card at most kilobytes
 
-std::string read_model_id(const std::string& dir) {
+ModelDescription read_description(const std::string& dir) {
   const std::string path = (fs::path(dir) / "model.json").string();
   if (!fs::exists(path)) fail_file(dir, "not a Troupe model directory (no model.json)");
   return parse_model_description(read_text_file(path, kMaxModelJsonBytes, "a model description (JSON)"), path);
 }
 
-const model::CheckpointFormat kDbnFile{"troupe-model-dbn", kModelVersion};
-const model::CheckpointFormat kMotionFile{"troupe-model-motion", kModelVersion};
-
-dbn::TrainedDbn load_dbn_file(const std::string& path) {
-  return model::load_checkpoint(path, kDbnFile, [](torch::serialize::InputArchive& archive) {
-    return dbn::TrainedDbn{dbn::load_dbn(archive), model::TrainingData::load(archive),
-                             model::read_int(archive, "run.step")};
-  });
-}
-
-tcdiff::TrainedMotion load_motion_file(const std::string& path) {
-  return model::load_checkpoint(path, kMotionFile, [](torch::serialize::InputArchive& archive) {
-    return tcdiff::TrainedMotion{tcdiff::load_denoiser(archive), model::TrainingData::load(archive),
-                                model::read_int(archive, "run.step")};
-  });
+// Version 1 only: libtorch's loader trusts its input (docs/reliability.md), so the user is told once.
+void warn_libtorch_read(const std::string& dir) {
+  spdlog::warn("{}: a version-1 model folder, read through libtorch's loader, which is not safe on untrusted "
+               "files; `troupe model convert` rewrites it as version {}",
+               dir, kModelVersion);
 }
 
 }  // namespace
 
 Models load_models(const std::string& dir) {
-  Models models{read_model_id(dir), load_dbn_file((fs::path(dir) / "dbn.pt").string()),
-                load_motion_file((fs::path(dir) / "motion.pt").string())};
+  ModelDescription description = read_description(dir);
+  const int version = description.version;
+  if (version < 2) warn_libtorch_read(dir);
+  Models models{description.id, load_dbn_file((fs::path(dir) / dbn_file_name(version)).string(), version),
+                load_denoiser_file((fs::path(dir) / denoiser_file_name(version)).string(), version),
+                std::move(description.card)};
   const auto& a = models.dbn.data;
   const auto& b = models.motion.data;
   if (a.features != b.features || a.window != b.window) {
-    fail_file(dir, "dbn.pt and motion.pt were trained on different music features or windows");
+    fail_file(dir, "its DBN and denoiser were trained on different music features or windows");
   }
   models.dbn.model->eval();
   models.motion.model->eval();
@@ -83,17 +79,8 @@ Models load_models(const std::string& dir) {
 void pack_models(const dbn::TrainedDbn& navigator, const tcdiff::TrainedMotion& denoiser, const std::string& out_dir,
                  const std::string& id, const nlohmann::json& card) {
   fs::create_directories(out_dir);
-  model::save_checkpoint((fs::path(out_dir) / "dbn.pt").string(), kDbnFile, [&](torch::serialize::OutputArchive& a) {
-    dbn::save_dbn(a, navigator.model);
-    navigator.data.save(a);
-    model::write_int(a, "run.step", navigator.steps);
-  });
-  model::save_checkpoint((fs::path(out_dir) / "motion.pt").string(), kMotionFile,
-                         [&](torch::serialize::OutputArchive& a) {
-                           tcdiff::save_denoiser(a, denoiser.model);
-                           denoiser.data.save(a);
-                           model::write_int(a, "run.step", denoiser.steps);
-                         });
+  save_dbn_file((fs::path(out_dir) / dbn_file_name(kModelVersion)).string(), navigator);
+  save_denoiser_file((fs::path(out_dir) / denoiser_file_name(kModelVersion)).string(), denoiser);
   nlohmann::json full_card = card;
   full_card["features"] = navigator.data.features == audio::FeatureSet::kEdge35 ? "edge35" : "bailando438";
   full_card["window"] = navigator.data.window;
@@ -105,6 +92,11 @@ void pack_models(const dbn::TrainedDbn& navigator, const tcdiff::TrainedMotion& 
   write_file_atomically((fs::path(out_dir) / "model.json").string(),
                         [&](std::ostream& out) { out << description.dump(2) << "\n"; });
   load_models(out_dir);  // what was written must load
+}
+
+void convert_models(const std::string& in_dir, const std::string& out_dir) {
+  const Models models = load_models(in_dir);
+  pack_models(models.dbn, models.motion, out_dir, models.id, models.card);
 }
 
 std::string default_model_dir() {

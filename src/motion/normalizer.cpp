@@ -57,37 +57,38 @@ torch::Tensor Normalizer::unnormalize_unclipped(const torch::Tensor& x) const {
   return (x - offset) / scale;
 }
 
-void Normalizer::save(torch::serialize::OutputArchive& archive, const std::string& key) const {
-  TORCH_CHECK(fitted(), "Normalizer: not fitted");
-  archive.write(key + ".scale", scale_);
-  archive.write(key + ".offset", offset_);
-}
-
-Normalizer Normalizer::load(torch::serialize::InputArchive& archive, const std::string& key) {
+Normalizer Normalizer::from_stored(torch::Tensor scale, torch::Tensor offset) {
+  if (scale.dim() != 1 || offset.sizes() != scale.sizes() || !torch::isfinite(scale).all().item<bool>() ||
+      !torch::isfinite(offset).all().item<bool>() || (scale <= 0).any().item<bool>())
+    throw Error("the normalizer is malformed (wrong shape or non-finite values)");
   Normalizer n;
-  archive.read(key + ".scale", n.scale_);
-  archive.read(key + ".offset", n.offset_);
-  if (n.scale_.dim() != 1 || n.offset_.sizes() != n.scale_.sizes() || !torch::isfinite(n.scale_).all().item<bool>() ||
-      !torch::isfinite(n.offset_).all().item<bool>() || (n.scale_ <= 0).any().item<bool>())
-    throw Error("normalizer '" + key + "' is malformed (wrong shape or non-finite values)");
+  n.scale_ = scale.to(torch::kFloat64);
+  n.offset_ = offset.to(torch::kFloat64);
   return n;
 }
 
 void Normalizer::save(const std::string& path) const {
+  TORCH_CHECK(fitted(), "Normalizer: not fitted");
   torch::serialize::OutputArchive archive;
-  save(archive);
+  archive.write("normalizer.scale", scale_);
+  archive.write("normalizer.offset", offset_);
   write_path_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
 }
 
 Normalizer Normalizer::load(const std::string& path) {
   torch::serialize::InputArchive archive;
+  torch::Tensor scale, offset;
   try {
     archive.load_from(path);
-    return load(archive);
-  } catch (const Error& e) {
-    fail_file(path, e.what());
+    archive.read("normalizer.scale", scale);
+    archive.read("normalizer.offset", offset);
   } catch (const c10::Error& e) {
     fail_file(path, "not a readable normalizer file (missing, truncated or corrupt)");
+  }
+  try {
+    return from_stored(scale, offset);
+  } catch (const Error& e) {
+    fail_file(path, e.what());
   }
 }
 

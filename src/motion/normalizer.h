@@ -41,8 +41,12 @@ class Normalizer {
   // The normalizer of features [begin, end), e.g. the root x, y of the 151-d vector.
   Normalizer slice(int64_t begin, int64_t end) const;
 
-  void save(torch::serialize::OutputArchive& archive, const std::string& key = "normalizer") const;
-  static Normalizer load(torch::serialize::InputArchive& archive, const std::string& key = "normalizer");
+  // The stored form: x * scale + offset per feature, (F,) float64 each. from_stored throws Error
+  // unless both are finite, of one shape, and every scale is positive.
+  const torch::Tensor& scale() const { return scale_; }
+  const torch::Tensor& offset() const { return offset_; }
+  static Normalizer from_stored(torch::Tensor scale, torch::Tensor offset);
+
   void save(const std::string& path) const;  // atomic
   static Normalizer load(const std::string& path);
 

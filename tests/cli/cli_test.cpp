@@ -266,17 +266,16 @@ TEST(Cli, AModelJsonThatIsADirectoryIsNamed) {
   std::filesystem::remove_all(model);
 }
 
-// libtorch's archive reader throws its own exception type for a corrupt TorchScript record
-// (found by fuzz/checkpoint.cpp): whatever it says, the user gets one line and a failing exit.
-TEST(Cli, ACorruptCheckpointIsOneLine) {
-  const auto model = temp_path("troupe_cli_corrupt_model_" + std::to_string(::getpid()));
+// A model folder's network file cut short (a broken download): one line naming it, a failing
+// exit and no output.
+TEST(Cli, ATruncatedModelFileIsOneLine) {
+  const auto model = temp_path("troupe_cli_truncated_model_" + std::to_string(::getpid()));
   std::filesystem::remove_all(model);
   std::filesystem::copy(TROUPE_TEST_DATA "/../../models/troupe-synth-v3", model);
-  std::filesystem::copy_file(TROUPE_TEST_DATA "/../../fuzz/regressions/checkpoint/torchscript_code_corrupt_dbn.pt",
-                             model + "/dbn.pt", std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(model + "/denoiser.npz", std::filesystem::file_size(model + "/denoiser.npz") / 3);
   const auto r = run_troupe("generate " + golden_wav("mix") + " --dancers 2 --model " + model + " --out " + model + "/out");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // an input error, not an internal one
-  EXPECT_TRUE(contains(r.output, model + "/dbn.pt: not a readable checkpoint")) << r.output;
+  EXPECT_TRUE(contains(r.output, "troupe: error: " + model + "/denoiser.npz: ")) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_FALSE(std::filesystem::exists(model + "/out"));
   std::filesystem::remove_all(model);

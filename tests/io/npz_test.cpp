@@ -157,10 +157,10 @@ TEST(NpzRead, BrokenFilesAreErrorsNamingTheFile) {
   std::filesystem::remove(path);
 }
 
-// A libtorch checkpoint is a zip of stored (uncompressed) members: a flipped byte in a tensor
-// inflates fine, and only its CRC-32 tells.
+// Model files, like libtorch checkpoints, are zips of stored (uncompressed) members: a flipped
+// byte in a tensor inflates fine, and only its CRC-32 tells.
 TEST(ZipIntegrity, EveryMembersChecksumIsVerified) {
-  const std::string model = std::string(TROUPE_TEST_DATA) + "/../../models/troupe-synth-v3/dbn.pt";
+  const std::string model = std::string(TROUPE_TEST_DATA) + "/../../models/troupe-synth-v3/dbn.npz";
   EXPECT_NO_THROW(check_zip_integrity(model, size_t{1} << 30));
   const auto message_of = [](const std::string& path, size_t max_bytes) {
     try {

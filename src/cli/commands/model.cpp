@@ -95,10 +95,26 @@ void add_pack(CLI::App& model) {
   });
 }
 
+void add_convert(CLI::App& model) {
+  auto* convert = model.add_subcommand(
+      "convert", "Rewrite a model directory in the current format (version 1's libtorch files as .npz)");
+  struct Options {
+    std::string in, out;
+  };
+  auto opt = std::make_shared<Options>();
+  convert->add_option("model", opt->in, "Model directory to read")->required();
+  convert->add_option("--out", opt->out, "Model directory to write (default: the same one)");
+  convert->callback([opt] {
+    const std::string out = opt->out.empty() ? opt->in : opt->out;
+    generate::convert_models(opt->in, out);
+    std::cout << out << ": model format version " << generate::kModelVersion << "\n";
+  });
+}
+
 }  // namespace
 
 void add_model_command(CLI::App& app, const GlobalOptions&) {
-  auto* model = app.add_subcommand("model", "Inspect model configurations; pack trained runs for generation");
+  auto* model = app.add_subcommand("model", "Inspect model configurations; pack trained runs for generation; convert model directories");
   model->require_subcommand(1);
   auto* info = model->add_subcommand("info", "Parameter counts per module and FLOPs per forward pass");
   auto opt = std::make_shared<ModelInfoOptions>();
@@ -118,6 +134,7 @@ void add_model_command(CLI::App& app, const GlobalOptions&) {
       print_table(result);
   });
   add_pack(*model);
+  add_convert(*model);
 }
 
 }  // namespace troupe::cli

@@ -10,9 +10,6 @@
 namespace troupe::model {
 namespace {
 
-const std::string kFormatName = "troupe.format";
-const std::string kFormatVersion = "troupe.format_version";
-
 std::map<std::string, std::vector<int64_t>> shapes(const torch::nn::Module& module) {
   std::map<std::string, std::vector<int64_t>> out;
   for (const auto& p : module.named_parameters()) out[p.key()] = p.value().sizes().vec();
@@ -22,44 +19,46 @@ std::map<std::string, std::vector<int64_t>> shapes(const torch::nn::Module& modu
 
 }  // namespace
 
+void write_tensor(torch::serialize::OutputArchive& archive, const std::string& key, const torch::Tensor& value) {
+  archive.write(key, value);
+}
+
+bool try_read_tensor(torch::serialize::InputArchive& archive, const std::string& key, torch::Tensor& value) {
+  return archive.try_read(key, value);
+}
+
 void write_string(torch::serialize::OutputArchive& archive, const std::string& key, const std::string& value) {
   archive.write(key, c10::IValue(value));
 }
 
-std::string read_string(torch::serialize::InputArchive& archive, const std::string& key) {
-  c10::IValue value;
-  archive.read(key, value);
-  if (!value.isString()) throw Error("'" + key + "' is not a string");
-  return value.toStringRef();
+bool try_read_string(torch::serialize::InputArchive& archive, const std::string& key, std::string& value) {
+  c10::IValue stored;
+  if (!archive.try_read(key, stored)) return false;
+  if (!stored.isString()) throw Error("'" + key + "' is not a string");
+  value = stored.toStringRef();
+  return true;
 }
 
 void write_int(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value) {
   archive.write(key, c10::IValue(value));
 }
 
-int64_t read_int(torch::serialize::InputArchive& archive, const std::string& key) {
-  c10::IValue value;
-  archive.read(key, value);
-  if (!value.isInt()) throw Error("'" + key + "' is not an integer");
-  return value.toInt();
+bool try_read_int(torch::serialize::InputArchive& archive, const std::string& key, int64_t& value) {
+  c10::IValue stored;
+  if (!archive.try_read(key, stored)) return false;
+  if (!stored.isInt()) throw Error("'" + key + "' is not an integer");
+  value = stored.toInt();
+  return true;
 }
 
-void write_format(torch::serialize::OutputArchive& archive, const CheckpointFormat& format) {
-  write_string(archive, kFormatName, format.name);
-  write_int(archive, kFormatVersion, format.version);
-}
-
-void check_format(torch::serialize::InputArchive& archive, const CheckpointFormat& expected) {
-  c10::IValue name;
-  if (!archive.try_read(kFormatName, name) || !name.isString())
-    throw Error("not a Troupe checkpoint (no format stamp); expected a " + expected.name + " checkpoint");
-  if (name.toStringRef() != expected.name)
-    throw Error("is a " + name.toStringRef() + " checkpoint, expected a " + expected.name + " checkpoint");
-  const int64_t version = read_int(archive, kFormatVersion);
+std::string format_problem(bool stamped, const std::string& name, int64_t version, const CheckpointFormat& expected) {
+  if (!stamped) return "not a Troupe checkpoint (no format stamp); expected a " + expected.name + " checkpoint";
+  if (name != expected.name) return "is a " + quote(name) + " checkpoint, expected a " + expected.name + " checkpoint";
   const std::string versions = " (" + expected.name + " version " + std::to_string(version) + "; this build reads version " +
                                std::to_string(expected.version) + ")";
-  if (version > expected.version) throw Error("made by a newer Troupe" + versions + ": update Troupe");
-  if (version < expected.version) throw Error("made by an older Troupe" + versions + ": re-train or re-save it");
+  if (version > expected.version) return "made by a newer Troupe" + versions + ": update Troupe";
+  if (version < expected.version) return "made by an older Troupe" + versions + ": re-train or re-save it";
+  return "";
 }
 
 std::string config_difference(const std::vector<std::pair<std::string, double>>& a,

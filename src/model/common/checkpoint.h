@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoint plumbing shared by every saved model and training run (torch::serialize archives):
+// Checkpoint plumbing shared by every saved model and training run:
 //
 //   * a format name and version stamped into every checkpoint file and checked on load, so an
 //     old build refuses a newer file (and the reverse) with a message instead of garbage;
@@ -8,6 +8,14 @@
 //     loading cannot drift apart (enums are stored as their integer value);
 //   * module weights loaded with a shape check;
 //   * atomic saves and load errors that name the file.
+//
+// Two containers share these functions, each with the same set of overloads (write_tensor,
+// try_read_tensor, write_int, try_read_int, write_string, try_read_string, write_weights,
+// stored_weight_count, read_weights), so that a network's save and load are written once as
+// templates over the archive:
+//   * torch::serialize archives, for training checkpoints (they also hold optimizer state);
+//   * .npz archives (model/common/npz_archive.h), for a model folder's files, which are shared
+//     and so untrusted: they are read by Troupe's own bounded reader, not by libtorch.
 #include <torch/torch.h>
 
 #include <exception>
@@ -31,28 +39,70 @@ struct CheckpointFormat {
   int64_t version = 1;
 };
 
-void write_format(torch::serialize::OutputArchive& archive, const CheckpointFormat& format);
-// Throws Error when the archive has no stamp, another format's stamp, or another version
-// ("made by a newer Troupe" / "made by an older Troupe").
-void check_format(torch::serialize::InputArchive& archive, const CheckpointFormat& expected);
-
-// Strings and integers stored as IValues (run metadata: feature set, seed, step).
+// The torch::serialize overloads. Strings and integers are stored as IValues (run metadata:
+// feature set, seed, step); a try_read_* returns false when the key is absent and throws Error
+// when it holds another type.
+void write_tensor(torch::serialize::OutputArchive& archive, const std::string& key, const torch::Tensor& value);
+bool try_read_tensor(torch::serialize::InputArchive& archive, const std::string& key, torch::Tensor& value);
 void write_string(torch::serialize::OutputArchive& archive, const std::string& key, const std::string& value);
-std::string read_string(torch::serialize::InputArchive& archive, const std::string& key);
+bool try_read_string(torch::serialize::InputArchive& archive, const std::string& key, std::string& value);
 void write_int(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value);
-int64_t read_int(torch::serialize::InputArchive& archive, const std::string& key);
+bool try_read_int(torch::serialize::InputArchive& archive, const std::string& key, int64_t& value);
+
+// A key that must be there: throws Error naming it when absent.
+template <class Archive>
+std::string read_string(Archive& archive, const std::string& key) {
+  std::string value;
+  if (!try_read_string(archive, key, value)) throw Error("'" + key + "' is missing");
+  return value;
+}
+template <class Archive>
+int64_t read_int(Archive& archive, const std::string& key) {
+  int64_t value = 0;
+  if (!try_read_int(archive, key, value)) throw Error("'" + key + "' is missing");
+  return value;
+}
+template <class Archive>
+torch::Tensor read_tensor(Archive& archive, const std::string& key) {
+  torch::Tensor value;
+  if (!try_read_tensor(archive, key, value)) throw Error("'" + key + "' is missing");
+  return value;
+}
+
+inline const std::string kFormatNameKey = "troupe.format";
+inline const std::string kFormatVersionKey = "troupe.format_version";
+
+template <class Archive>
+void write_format(Archive& archive, const CheckpointFormat& format) {
+  write_string(archive, kFormatNameKey, format.name);
+  write_int(archive, kFormatVersionKey, format.version);
+}
+
+// "" when the stamp is `expected`, else why not: no stamp, another format's stamp, or another
+// version ("made by a newer Troupe" / "made by an older Troupe").
+std::string format_problem(bool stamped, const std::string& name, int64_t version, const CheckpointFormat& expected);
+
+// Throws Error when the archive's stamp is not `expected` (format_problem).
+template <class Archive>
+void check_format(Archive& archive, const CheckpointFormat& expected) {
+  std::string name;
+  const bool stamped = try_read_string(archive, kFormatNameKey, name);
+  const int64_t version = stamped ? read_int(archive, kFormatVersionKey) : 0;
+  const std::string problem = format_problem(stamped, name, version, expected);
+  if (!problem.empty()) throw Error(problem);
+}
 
 // Every field of `config` as "<prefix><field>", a 0-d tensor.
-template <class Config>
-void write_config(torch::serialize::OutputArchive& archive, const std::string& prefix, const Config& config) {
+template <class Archive, class Config>
+void write_config(Archive& archive, const std::string& prefix, const Config& config) {
   visit_config_fields(config, [&](const char* name, const auto& field) {
     using Field = std::decay_t<decltype(field)>;
     if constexpr (std::is_enum_v<Field>) {
-      archive.write(prefix + name, torch::tensor(static_cast<int64_t>(field)));
+      write_tensor(archive, prefix + name, torch::tensor(static_cast<int64_t>(field)));
     } else if constexpr (std::is_floating_point_v<Field>) {  // torch::tensor(double) would round to float32
-      archive.write(prefix + name, torch::tensor(field, torch::kFloat64));
+      write_tensor(archive, prefix + name, torch::tensor(field, torch::kFloat64));
     } else {
-      archive.write(prefix + name, torch::tensor(field));
+      write_tensor(archive, prefix + name, torch::tensor(field));
     }
   });
 }
@@ -60,13 +110,13 @@ void write_config(torch::serialize::OutputArchive& archive, const std::string& p
 // The inverse of write_config. A field the archive lacks keeps its default: the file was saved
 // before the field existed, and a new field's default is what the code did without it. The
 // caller validates the values.
-template <class Config>
-Config read_config(torch::serialize::InputArchive& archive, const std::string& prefix) {
+template <class Config, class Archive>
+Config read_config(Archive& archive, const std::string& prefix) {
   Config config;
   visit_config_fields(config, [&](const char* name, auto& field) {
     using Field = std::decay_t<decltype(field)>;
     torch::Tensor value;
-    if (!archive.try_read(prefix + name, value)) return;
+    if (!try_read_tensor(archive, prefix + name, value)) return;
     if constexpr (std::is_enum_v<Field>) {
       field = static_cast<Field>(value.item<int64_t>());
     } else {

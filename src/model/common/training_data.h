@@ -20,8 +20,12 @@ struct TrainingData {
   int64_t pad_to = 0;
   std::string fingerprint;  // the cache's, to refuse resuming on other data
 
-  void save(torch::serialize::OutputArchive& archive) const;
-  static TrainingData load(torch::serialize::InputArchive& archive);
+  // Under "data.*" in a torch::serialize archive or an NpzArchiveWriter/Reader
+  // (model/common/checkpoint.h).
+  template <class Archive>
+  void save(Archive& archive) const;
+  template <class Archive>
+  static TrainingData load(Archive& archive);
   // Throws Error unless `other` (a checkpoint's) is the same data.
   void require_same(const TrainingData& other) const;
 };

@@ -1,6 +1,7 @@
 #include "model/dbn/checkpoint.h"
 
 #include "core/error.h"
+#include "model/common/npz_archive.h"
 
 namespace troupe::dbn {
 namespace {
@@ -10,12 +11,14 @@ const std::string kWeights = "dbn.weights";
 
 }  // namespace
 
-void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model) {
+template <class Archive>
+void save_dbn(Archive& archive, const DanceBeatNavigator& model) {
   model::write_config(archive, kConfigPrefix, model->config());
   model::write_weights(archive, kWeights, *model);
 }
 
-DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive) {
+template <class Archive>
+DanceBeatNavigator load_dbn(Archive& archive) {
   try {
     const auto config = model::read_config<DbnConfig>(archive, kConfigPrefix);
     config.validate();
@@ -29,12 +32,17 @@ DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive) {
   }
 }
 
+template void save_dbn(torch::serialize::OutputArchive&, const DanceBeatNavigator&);
+template void save_dbn(model::NpzArchiveWriter&, const DanceBeatNavigator&);
+template DanceBeatNavigator load_dbn(torch::serialize::InputArchive&);
+template DanceBeatNavigator load_dbn(model::NpzArchiveReader&);
+
 void save_dbn(const std::string& path, const DanceBeatNavigator& model) {
-  model::save_checkpoint(path, kDbnCheckpointFormat, [&](auto& archive) { save_dbn(archive, model); });
+  model::save_checkpoint(path, kDbnCheckpointFormat, [&](torch::serialize::OutputArchive& archive) { save_dbn(archive, model); });
 }
 
 DanceBeatNavigator load_dbn(const std::string& path) {
-  return model::load_checkpoint(path, kDbnCheckpointFormat, [](auto& archive) { return load_dbn(archive); });
+  return model::load_checkpoint(path, kDbnCheckpointFormat, [](torch::serialize::InputArchive& archive) { return load_dbn(archive); });
 }
 
 }  // namespace troupe::dbn

@@ -24,12 +24,16 @@ struct TrainedDbn {
 constexpr int64_t kDbnCheckpointVersion = 1;
 inline const model::CheckpointFormat kDbnCheckpointFormat{"troupe-dbn", kDbnCheckpointVersion};
 
-// Writes "dbn.config.<field>" for every DbnConfig field and "dbn.weights" (a nested archive).
-void save_dbn(torch::serialize::OutputArchive& archive, const DanceBeatNavigator& model);
+// Writes "dbn.config.<field>" for every DbnConfig field and the weights under "dbn.weights".
+// Archive: a torch::serialize::OutputArchive (training checkpoints) or a model::NpzArchiveWriter
+// (a model folder's dbn.npz); instantiated for both.
+template <class Archive>
+void save_dbn(Archive& archive, const DanceBeatNavigator& model);
 // Rebuilds the model from the stored config (a field the file lacks keeps its default) and
 // loads its weights. Missing weights, an invalid config or a weight of the wrong shape throw
-// troupe::Error.
-DanceBeatNavigator load_dbn(torch::serialize::InputArchive& archive);
+// troupe::Error. Archive: a torch::serialize::InputArchive or a model::NpzArchiveReader.
+template <class Archive>
+DanceBeatNavigator load_dbn(Archive& archive);
 
 void save_dbn(const std::string& path, const DanceBeatNavigator& model);  // atomic
 DanceBeatNavigator load_dbn(const std::string& path);                     // errors name the path

@@ -1,6 +1,7 @@
 #include "model/tcdiff/checkpoint.h"
 
 #include "core/error.h"
+#include "model/common/npz_archive.h"
 
 namespace troupe::tcdiff {
 namespace {
@@ -34,12 +35,14 @@ FusionMode parse_fusion_mode(const std::string& name) {
   throw Error("unknown fusion mode '" + name + "' (choose paper or count-agnostic)");
 }
 
-void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key) {
+template <class Archive>
+void save_denoiser(Archive& archive, const Denoiser& model, const std::string& key) {
   model::write_config(archive, key + ".config.", model->config());
   model::write_weights(archive, key + ".weights", *model);
 }
 
-Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key) {
+template <class Archive>
+Denoiser load_denoiser(Archive& archive, const std::string& key) {
   try {
     const auto config = model::read_config<TcdiffConfig>(archive, key + ".config.");
     check_stored_config(config);
@@ -53,12 +56,17 @@ Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::strin
   }
 }
 
+template void save_denoiser(torch::serialize::OutputArchive&, const Denoiser&, const std::string&);
+template void save_denoiser(model::NpzArchiveWriter&, const Denoiser&, const std::string&);
+template Denoiser load_denoiser(torch::serialize::InputArchive&, const std::string&);
+template Denoiser load_denoiser(model::NpzArchiveReader&, const std::string&);
+
 void save_denoiser(const std::string& path, const Denoiser& model) {
-  model::save_checkpoint(path, kDenoiserCheckpointFormat, [&](auto& archive) { save_denoiser(archive, model); });
+  model::save_checkpoint(path, kDenoiserCheckpointFormat, [&](torch::serialize::OutputArchive& archive) { save_denoiser(archive, model); });
 }
 
 Denoiser load_denoiser(const std::string& path) {
-  return model::load_checkpoint(path, kDenoiserCheckpointFormat, [](auto& archive) { return load_denoiser(archive); });
+  return model::load_checkpoint(path, kDenoiserCheckpointFormat, [](torch::serialize::InputArchive& archive) { return load_denoiser(archive); });
 }
 
 }  // namespace troupe::tcdiff

@@ -28,13 +28,18 @@ inline const model::CheckpointFormat kDenoiserCheckpointFormat{"troupe-denoiser"
 std::string fusion_mode_name(FusionMode mode);
 FusionMode parse_fusion_mode(const std::string& name);
 
-// Writes "<key>.config.<field>" for every field and "<key>.weights". `key` lets a training run
-// store the live model and its EMA average side by side.
-void save_denoiser(torch::serialize::OutputArchive& archive, const Denoiser& model, const std::string& key = "denoiser");
+// Writes "<key>.config.<field>" for every field and the weights under "<key>.weights". `key`
+// lets a training run store the live model and its EMA average side by side. Archive: a
+// torch::serialize::OutputArchive (training checkpoints) or a model::NpzArchiveWriter (a model
+// folder's denoiser.npz); instantiated for both.
+template <class Archive>
+void save_denoiser(Archive& archive, const Denoiser& model, const std::string& key = "denoiser");
 // Rebuilds the denoiser from the stored config (a field the file lacks keeps its default) and
 // loads its weights; missing weights, a config that cannot be built or a weight of the wrong
-// shape throw troupe::Error.
-Denoiser load_denoiser(torch::serialize::InputArchive& archive, const std::string& key = "denoiser");
+// shape throw troupe::Error. Archive: a torch::serialize::InputArchive or a
+// model::NpzArchiveReader.
+template <class Archive>
+Denoiser load_denoiser(Archive& archive, const std::string& key = "denoiser");
 
 void save_denoiser(const std::string& path, const Denoiser& model);  // atomic
 Denoiser load_denoiser(const std::string& path);                     // errors name the path

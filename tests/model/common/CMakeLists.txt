@@ -2,5 +2,5 @@ troupe_add_gtest(troupe_model_common_tests SOURCES batch_shard_test.cpp dropout_
 troupe_use_torch(troupe_model_common_tests)
 
 # Checkpoint plumbing and both networks' checkpoints.
-troupe_add_gtest(troupe_checkpoint_tests SOURCES checkpoint_test.cpp LIBS troupe_dbn troupe_tcdiff)
+troupe_add_gtest(troupe_checkpoint_tests SOURCES checkpoint_test.cpp npz_archive_test.cpp LIBS troupe_dbn troupe_tcdiff)
 troupe_use_torch(troupe_checkpoint_tests)

@@ -54,7 +54,7 @@ TEST(CheckpointFormat, NewerAndOlderVersionsAndOtherFormatsAreRefusedNamingTheFi
 
   save_with({"troupe-denoiser", 1});
   message = error_of([&] { dbn::load_dbn(path); });
-  EXPECT_NE(message.find("is a troupe-denoiser checkpoint"), std::string::npos) << message;
+  EXPECT_NE(message.find("is a \"troupe-denoiser\" checkpoint"), std::string::npos) << message;
   fs::remove(path);
 }
 
