@@ -29,9 +29,8 @@ troupe_use_torch(fuzz_motion_readers)
 troupe_add_fuzzer(motion LIBS fuzz_motion_readers)
 troupe_add_fuzzer(aioz LIBS fuzz_motion_readers)
 troupe_add_fuzzer(checkpoint LIBS troupe_model_files)
-# Network files: the mutator rezips what it changed (libzip, as troupe_core finds it).
-pkg_check_modules(FUZZ_LIBZIP REQUIRED IMPORTED_TARGET libzip)
-troupe_add_fuzzer(model_file LIBS troupe_model_files PkgConfig::FUZZ_LIBZIP)
+# Network files: the mutator rezips what it changed, with troupe_core's libzip.
+troupe_add_fuzzer(model_file LIBS troupe_model_files PkgConfig::LIBZIP)
 # model.json's reader alone: the rest of troupe_generate is the networks, which fuzz_model_file and
 # fuzz_checkpoint load.
 troupe_add_fuzzer(model_json SOURCES ${PROJECT_SOURCE_DIR}/src/generate/model_description.cpp LIBS troupe_core nlohmann_json::nlohmann_json)
