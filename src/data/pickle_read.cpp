@@ -142,8 +142,16 @@ size_t key_hash(const PickleValue& key) {
   }
 }
 
-// Whether Python could use `v` as a dict key; `depth` bounds the recursion through tuples.
-bool hashable(const PickleValue& v, size_t depth) {
+// Dict keys are hashed and compared value by value through their tuples. The memo lets a tuple
+// hold one tuple twice at no cost in bytes, so a key of a few hundred bytes could stand for 2^100
+// values (found by fuzz_aioz): keys are refused past this many values, shared ones counted each
+// time they appear.
+constexpr size_t kMaxKeyValues = 10000;
+
+// Whether Python could use `v` as a dict key; `depth` bounds the recursion through tuples, and
+// `values_left` the values walked (Error when it runs out).
+bool hashable(const PickleValue& v, size_t depth, size_t& values_left) {
+  if (values_left-- == 0) throw Error("dict key holds more than " + std::to_string(kMaxKeyValues) + " values");
   if (depth > kMaxPickleDepth) return false;
   switch (v.type()) {
     case Type::kNone:
@@ -154,7 +162,7 @@ bool hashable(const PickleValue& v, size_t depth) {
     case Type::kBytes: return true;
     case Type::kTuple:
       for (const PickleValue& item : v.as_list())
-        if (!hashable(item, depth + 1)) return false;
+        if (!hashable(item, depth + 1, values_left)) return false;
       return true;
     default: return false;
   }
@@ -330,7 +338,8 @@ void Unpickler::set_items(PickleList flat_pairs) {
   auto& index = key_index_[&items];
   for (size_t i = 0; i < flat_pairs.size(); i += 2) {
     PickleValue& key = flat_pairs[i];
-    if (!hashable(key, 0)) throw Error(std::string("dict key of type ") + type_name(key.type()) + " is not hashable");
+    size_t values_left = kMaxKeyValues;  // what key_hash and keys_equal then walk is bounded too
+    if (!hashable(key, 0, values_left)) throw Error(std::string("dict key of type ") + type_name(key.type()) + " is not hashable");
     const size_t hash = key_hash(key);
     const auto [first, last] = index.equal_range(hash);
     const auto same =

@@ -282,6 +282,19 @@ TEST(PickleRead, ManyKeysLoadInLinearTime) {
   EXPECT_EQ(d.as_dict()[kKeys - 1].first.as_int(), kKeys - 1);
 }
 
+// A key of 40 nested pairs, each of the tuple below it twice (DUP, TUPLE2): 83 bytes standing for
+// 2^40 values, which hashing and comparing keys would walk one by one (fuzz_aioz's finding).
+TEST(PickleRead, AKeyOfSharedTuplesIsRefusedNotWalkedForHours) {
+  std::string bytes = "}N";
+  for (int level = 0; level < 40; ++level) bytes += "2\x86";
+  bytes += "Ns.";
+  EXPECT_NE(error_of(bytes).find("test.pkl: dict key holds more than 10000 values"), std::string::npos) << error_of(bytes);
+  std::string small = "}N";  // 2^10 values: an ordinary tuple key
+  for (int level = 0; level < 10; ++level) small += "2\x86";
+  small += "Ns.";
+  EXPECT_EQ(parse_pickle(small, "small.pkl").as_dict().size(), 1u);
+}
+
 TEST(PickleRead, ReadsSignedIntegerEncodings) {
   EXPECT_EQ(parse_pickle("J\xfe\xff\xff\xff.", "x").as_int(), -2);     // BININT
   EXPECT_EQ(parse_pickle("M\xff\xff.", "x").as_int(), 65535);          // BININT2
