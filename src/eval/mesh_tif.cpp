@@ -1,5 +1,10 @@
 #include "eval/mesh_tif.h"
 
+// Debian's libfcl was compiled without C++17's aligned new, so Eigen gave its BVH nodes Eigen's
+// own operator new[] (malloc underneath) there. Eigen must decide the same here: libfcl's inline
+// destructors are instantiated in this file, and would otherwise free with the global delete[]
+// what libfcl allocated (AddressSanitizer: alloc-dealloc-mismatch in the sanitizer suite).
+#define EIGEN_HAS_CXX17_OVERALIGN 0
 #include <fcl/fcl.h>
 
 #include <algorithm>
