@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Fresh machine to green tests: installs the packages, builds, runs the whole suite.
-#   bash scripts/test.sh              Release build in build/, every test
+#   bash scripts/test.sh              Release build in build/, every test; with CI set (as .ci/run
+#                                     runs it) also scripts/fuzz.sh: every saved fuzzer finding
+#                                     replayed, each parser fuzzed for TROUPE_CI_FUZZ_SECONDS (10)
 #   bash scripts/test.sh --sanitize   the same suite built with AddressSanitizer (leaks included)
 #                                     and UndefinedBehaviorSanitizer in build-sanitize/
 #                                     (docs/reliability.md)
@@ -9,8 +11,8 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 if [ "${1:-}" != "--sanitize" ]; then
   bash scripts/build.sh
-  cd build
-  ctest --output-on-failure -j"$(nproc)"
+  (cd build && ctest --output-on-failure -j"$(nproc)")
+  [ -z "${CI:-}" ] || bash scripts/fuzz.sh "${TROUPE_CI_FUZZ_SECONDS:-10}"
   exit 0
 fi
 

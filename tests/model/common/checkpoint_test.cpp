@@ -152,13 +152,17 @@ TEST(MinWeightCount, BoundsEveryPresetFromBelow) {
         c.use_footwork_adaptor = c.use_fusion_projection = !ablate;
         const double built = static_cast<double>(parameter_count(*tcdiff::Denoiser(c)));
         EXPECT_LE(tcdiff::min_weight_count(c), built) << preset;
-        if (preset != "tiny") EXPECT_GE(tcdiff::min_weight_count(c), 0.95 * built) << preset;
+        if (preset != "tiny") {
+          EXPECT_GE(tcdiff::min_weight_count(c), 0.95 * built) << preset;
+        }
       }
     }
     const auto d = dbn::DbnConfig::preset(preset);
     const double built = static_cast<double>(parameter_count(*dbn::DanceBeatNavigator(d)));
     EXPECT_LE(d.min_weight_count(), built) << preset;
-    if (preset != "tiny") EXPECT_GE(d.min_weight_count(), 0.9 * built) << preset;
+    if (preset != "tiny") {
+      EXPECT_GE(d.min_weight_count(), 0.9 * built) << preset;
+    }
   }
 }
 
