@@ -21,7 +21,9 @@ double min_weight_count(const TcdiffConfig& c) {
   if (c.use_footwork_adaptor) {
     const double csl = n(c.csl_dim), context = n(c.context_dim);
     count += 2 * d + 3 * d * context + frame * csl;
-    for (int64_t i = 0; i < c.csl_layers; ++i) count += (i + 1 == c.csl_layers ? frame : csl) * (csl + 2 * context);
+    // csl_layers layers, the last one out to the frame: in closed form, since a crafted file's
+    // count would make a loop over them run for minutes (found by fuzz_model_file).
+    if (c.csl_layers >= 1) count += (n(c.csl_layers - 1) * csl + frame) * (csl + 2 * context);
   }
   return count;
 }

@@ -166,6 +166,14 @@ TEST(MinWeightCount, BoundsEveryPresetFromBelow) {
   }
 }
 
+// A crafted file's layer count costs the bound no time: counting the Footwork Adaptor's layers
+// one by one ran for minutes on 2^30 of them (found by fuzz_model_file).
+TEST(MinWeightCount, AHugeLayerCountIsBoundedAtOnce) {
+  auto c = tcdiff::tcdiff_preset("small");
+  c.csl_layers = int64_t{1} << 60;
+  EXPECT_GT(tcdiff::min_weight_count(c), 1e18);
+}
+
 // A field added after a file was saved is one line in the config's field list: the older file
 // lacks its key and loads with the field's default.
 TEST(ConfigRead, AFieldAnOlderFileLacksTakesItsDefault) {
