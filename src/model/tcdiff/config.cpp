@@ -22,7 +22,7 @@ double min_weight_count(const TcdiffConfig& c) {
     const double csl = n(c.csl_dim), context = n(c.context_dim);
     count += 2 * d + 3 * d * context + frame * csl;
     // csl_layers layers, the last one out to the frame: in closed form, since a crafted file's
-    // count would make a loop over them run for minutes (found by fuzz_model_file).
+    // count (4.3 billion) made a loop over them take 20 s (found by fuzz_model_file).
     if (c.csl_layers >= 1) count += (n(c.csl_layers - 1) * csl + frame) * (csl + 2 * context);
   }
   return count;
