@@ -31,7 +31,8 @@ double DbnConfig::min_weight_count() const {
   const double h = static_cast<double>(hidden), m = static_cast<double>(music_hidden);
   const double lstm = static_cast<double>(lstm_layers) * 4 * h * h;  // the recurrent matrices alone
   const double music = static_cast<double>(music_dim) * m + m * m + m * h;
-  const double block = 4 * h * h + static_cast<double>(heads * window) + 2 * static_cast<double>(mlp_ratio) * h * h;
+  const double block =
+      4 * h * h + static_cast<double>(heads) * static_cast<double>(window) + 2 * static_cast<double>(mlp_ratio) * h * h;
   const double decoder = 4 * h * h + 4 * h * h + 2 * h * h + 2 * h;
   return lstm + music + static_cast<double>(max_dancers) * h + static_cast<double>(blocks) * block + decoder;
 }

@@ -19,7 +19,13 @@ void check_stored_config(const TcdiffConfig& c) {
           "latent_dim must be a positive multiple of heads");
   require(c.frame_dim >= 1 && c.music_dim >= 1 && c.dancers >= 1 && c.max_dancers >= c.dancers,
           "frame_dim, music_dim and dancers must be >= 1, max_dancers >= dancers");
-  require(c.layers >= 1 && c.ff_dim >= 1 && c.diffusion_steps >= 1, "layers, ff_dim and diffusion_steps must be >= 1");
+  require(c.layers >= 1 && c.ff_dim >= 1 && c.diffusion_steps >= 1 && c.window >= 1,
+          "layers, ff_dim, diffusion_steps and window must be >= 1");
+  // Every size counts into min_weight_count: a negative one would cancel others out of the bound
+  // (found by fuzz_model_file: music_encoder_layers -4.8e18 let a 2.8 GB layer be built).
+  require(c.music_encoder_layers >= 0 && c.fusion_hidden >= 1 && c.csl_layers >= 1 && c.csl_dim >= 1 &&
+              c.context_dim >= 1,
+          "music_encoder_layers must be >= 0; fusion_hidden, csl_layers, csl_dim and context_dim >= 1");
   // Sizes no weight bounds (min_weight_count bounds the rest against the file).
   require(c.diffusion_steps <= kMaxDiffusionSteps && c.window <= kMaxWindow,
           "diffusion_steps and window must be at most 100000");

@@ -141,6 +141,17 @@ TEST(DenoiserCheckpoint, AConfigNeedingMoreWeightsThanTheFileHoldsIsRefusedBefor
       << message;
 }
 
+// A negative size would cancel the others out of the bound: music_encoder_layers at -4.8e18 let
+// a file of a megabyte build a 2.8 GB fusion layer (found by fuzz_model_file).
+TEST(DenoiserCheckpoint, ANegativeSizeIsRefusedBeforeBuilding) {
+  const auto weights_of = tiny_count_agnostic();
+  auto crafted = weights_of;
+  crafted.music_encoder_layers = -4761149560738054911;
+  crafted.fusion_hidden = int64_t{1} << 26;
+  const auto message = error_loading(crafted, weights_of);
+  EXPECT_NE(message.find("music_encoder_layers must be >= 0"), std::string::npos) << message;
+}
+
 // The bound the check uses is a lower bound: every preset, fusion mode and ablation builds at
 // least as many weights (so no real file is refused), and the bound is close (within 5 %).
 TEST(MinWeightCount, BoundsEveryPresetFromBelow) {
