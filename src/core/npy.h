@@ -17,6 +17,14 @@ struct NpyArray {
   size_t size() const;
 };
 
+// A shape as NumPy prints it: "(2, 6, 70)", "(5,)", "()". Sizes: any container of integers.
+template <class Sizes>
+std::string shape_text(const Sizes& sizes) {
+  std::string text = "(";
+  for (size_t i = 0; i < sizes.size(); ++i) text += (i ? ", " : "") + std::to_string(sizes[i]);
+  return text + (sizes.size() == 1 ? ",)" : ")");
+}
+
 // Reads any supported .npy file; throws Error naming `path` on anything malformed.
 NpyArray read_npy(const std::string& path);
 // Parses .npy bytes already in memory (e.g. a member of an .npz); `name` is used in errors.

@@ -141,14 +141,6 @@ const PickleValue& first_key(const PickleValue& dict, std::initializer_list<cons
   fail_file(path, "no " + names + " key");
 }
 
-std::string shape_text(const std::vector<size_t>& shape) {
-  std::ostringstream text;
-  text << "(";
-  for (size_t i = 0; i < shape.size(); ++i) text << (i ? ", " : "") << shape[i];
-  text << ")";
-  return text.str();
-}
-
 // An array (P, T, width) as float64, or (T, width) read as one dancer.
 torch::Tensor per_dancer_array(const PickleValue& value, const std::string& key, int64_t width,
                                const std::string& path) {

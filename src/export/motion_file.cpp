@@ -17,13 +17,6 @@ namespace {
 constexpr char kUpAxis[] = "z";
 constexpr int64_t kPoseValues = motion::kSmplJoints * 3;
 
-template <typename Sizes>
-std::string shape_text(const Sizes& sizes) {
-  std::string text = "(";
-  for (size_t i = 0; i < sizes.size(); ++i) text += (i ? ", " : "") + std::to_string(sizes[i]);
-  return text + (sizes.size() == 1 ? ",)" : ")");
-}
-
 // Throws unless `values` has exactly the shape `expected` and only finite values; the message
 // names the file, the key and, for a bad value, the dancer and frame it belongs to.
 void check_array(const std::string& path, const std::string& key, const torch::Tensor& values,

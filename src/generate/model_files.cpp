@@ -10,7 +10,6 @@ namespace {
 
 model::CheckpointFormat dbn_format(int version) { return {"troupe-model-dbn", version}; }
 model::CheckpointFormat denoiser_format(int version) { return {"troupe-model-motion", version}; }
-bool is_npz(int version) { return version >= 2; }
 
 template <class Archive>
 dbn::TrainedDbn read_dbn(Archive& archive) {
@@ -25,17 +24,21 @@ tcdiff::TrainedMotion read_denoiser(Archive& archive) {
 
 }  // namespace
 
-std::string dbn_file_name(int version) { return is_npz(version) ? "dbn.npz" : "dbn.pt"; }
-std::string denoiser_file_name(int version) { return is_npz(version) ? "denoiser.npz" : "motion.pt"; }
+bool in_libtorch_archives(int version) { return version < 2; }
+
+std::string dbn_file_name(int version) { return in_libtorch_archives(version) ? "dbn.pt" : "dbn.npz"; }
+std::string denoiser_file_name(int version) { return in_libtorch_archives(version) ? "motion.pt" : "denoiser.npz"; }
 
 dbn::TrainedDbn load_dbn_file(const std::string& path, int version) {
-  if (is_npz(version)) return model::load_npz_archive(path, dbn_format(version), read_dbn<model::NpzArchiveReader>);
-  return model::load_checkpoint(path, dbn_format(version), read_dbn<torch::serialize::InputArchive>);
+  if (in_libtorch_archives(version))
+    return model::load_checkpoint(path, dbn_format(version), read_dbn<torch::serialize::InputArchive>);
+  return model::load_npz_archive(path, dbn_format(version), read_dbn<model::NpzArchiveReader>);
 }
 
 tcdiff::TrainedMotion load_denoiser_file(const std::string& path, int version) {
-  if (is_npz(version)) return model::load_npz_archive(path, denoiser_format(version), read_denoiser<model::NpzArchiveReader>);
-  return model::load_checkpoint(path, denoiser_format(version), read_denoiser<torch::serialize::InputArchive>);
+  if (in_libtorch_archives(version))
+    return model::load_checkpoint(path, denoiser_format(version), read_denoiser<torch::serialize::InputArchive>);
+  return model::load_npz_archive(path, denoiser_format(version), read_denoiser<model::NpzArchiveReader>);
 }
 
 void save_dbn_file(const std::string& path, const dbn::TrainedDbn& navigator) {

@@ -12,6 +12,10 @@
 
 namespace troupe::generate {
 
+// Whether a folder of model format `version` keeps its networks in libtorch archives, which
+// libtorch's loader reads trusting them (version 1).
+bool in_libtorch_archives(int version);
+
 // The file names in a folder of model format `version` (generate/model_description.h).
 std::string dbn_file_name(int version);
 std::string denoiser_file_name(int version);

@@ -62,7 +62,7 @@ void warn_libtorch_read(const std::string& dir) {
 Models load_models(const std::string& dir) {
   ModelDescription description = read_description(dir);
   const int version = description.version;
-  if (version < 2) warn_libtorch_read(dir);
+  if (in_libtorch_archives(version)) warn_libtorch_read(dir);
   Models models{description.id, load_dbn_file((fs::path(dir) / dbn_file_name(version)).string(), version),
                 load_denoiser_file((fs::path(dir) / denoiser_file_name(version)).string(), version),
                 std::move(description.card)};

@@ -15,19 +15,13 @@ torch::Tensor tensor_of(const NpyArray& array) {
   return torch::tensor(array.data, torch::kFloat64).reshape(shape);
 }
 
-std::string shape_text(const torch::Tensor& t) {
-  std::string text = "(";
-  for (int64_t d = 0; d < t.dim(); ++d) text += (d ? ", " : "") + std::to_string(t.size(d));
-  return text + ")";
-}
-
 // The member `key` with the expected shape; -1 in `expected` accepts any size there.
 torch::Tensor member(const Npz& npz, const std::string& key, const std::vector<int64_t>& expected,
                      const std::string& meaning) {
   const auto t = tensor_of(npz.array(key));
   bool matches = t.dim() == static_cast<int64_t>(expected.size());
   for (size_t d = 0; matches && d < expected.size(); ++d) matches = expected[d] < 0 || t.size(d) == expected[d];
-  if (!matches) fail_file(npz.path, key + " has shape " + shape_text(t) + ", expected " + meaning);
+  if (!matches) fail_file(npz.path, key + " has shape " + shape_text(t.sizes()) + ", expected " + meaning);
   if (!torch::isfinite(t).all().item<bool>()) fail_file(npz.path, key + " holds a non-finite value");
   return t;
 }

@@ -1,7 +1,6 @@
 #include "model/common/npz_archive.h"
 
 #include <set>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/input.h"
@@ -29,14 +28,6 @@ torch::ScalarType scalar_type(const std::string& descr, const std::string& key) 
 }
 
 std::vector<int64_t> tensor_shape(const std::vector<size_t>& shape) { return {shape.begin(), shape.end()}; }
-
-std::string shape_text(const std::vector<int64_t>& shape) {
-  std::ostringstream out;
-  out << "(";
-  for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
-  out << (shape.size() == 1 ? ",)" : ")");
-  return out.str();
-}
 
 torch::Tensor to_tensor(const NpyArray& array, const std::string& key) {
   const torch::ScalarType type = scalar_type(array.dtype, key);
